@@ -1,0 +1,47 @@
+# Replication of Stoica & Yaesh (2002). `make replicate` and `make test` do everything on a fresh machine.
+PYTHON ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+OUT    ?= figures
+STAMP  := $(VENV)/.installed
+
+.PHONY: env replicate results check book test lint browser-deps clean
+
+env: $(STAMP)
+
+# The environment is created from the pinned lock of the full environment, then the package itself.
+$(STAMP): requirements.lock pyproject.toml
+	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -r requirements.lock
+	$(PY) -m pip install --quiet --no-deps -e .
+	@touch $(STAMP)
+
+results: env
+	$(PY) -m replication run --out $(OUT)
+
+check: env
+	$(PY) -m replication check --results $(OUT)/results.json
+
+book: env
+	PYTHON=$(PY) bash book/tools/build.sh
+
+replicate: results check book
+	$(PY) tools/readme_summary.py $(OUT)/results.json
+	@echo "report: book/_build/html/index.html"
+
+# Debian's chromium for the browser test of the book (no browser download by a test tool).
+browser-deps:
+	@test -x /usr/bin/chromium || { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; }
+
+test: env browser-deps
+	$(PY) -m ruff check replication tests tools
+	$(PY) -m pytest -q
+
+lint: env
+	$(PY) -m ruff check replication tests tools
+	$(PY) -m ruff format --check replication tests tools
+
+clean:
+	rm -rf book/_build book/_mathjax .pytest_cache .hypothesis .ruff_cache
+	find . -name __pycache__ -type d -prune -exec rm -rf {} +

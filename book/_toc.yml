@@ -1,0 +1,13 @@
+# Table of contents (sphinx-external-toc, Jupyter Book 1.x "jb-book" format).
+format: jb-book
+root: intro
+chapters:
+  - file: 01_plant
+  - file: 02_augmentation
+  - file: 03_markov_theorem
+  - file: 04_designs
+  - file: 05_deterministic
+  - file: 06_stochastic
+  - file: 07_simulations
+  - file: 08_ledger
+  - file: 09_reproducibility

@@ -1,0 +1,86 @@
+"""Presentation helpers shared by the book's notebooks (formatting only).
+
+Nothing here computes anything about the model: every number shown by the
+book comes from :mod:`replication`. These helpers only turn numbers into
+Markdown tables and LaTeX matrices (pandas is not a dependency of the book).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from IPython.display import Markdown, Math
+
+MARK = {"reproduced": "✅ reproduced", "deviates": "❌ deviates"}
+"""How a ledger status is shown."""
+
+
+def fmt(x, spec: str = ".4g") -> str:
+    """Format a number (or pass a string through); infinities as the symbol."""
+    if isinstance(x, str):
+        return x
+    if x is None:
+        return ""
+    if isinstance(x, (bool, np.bool_)):
+        return "yes" if x else "no"
+    x = float(x)
+    if math.isinf(x):
+        return "∞" if x > 0 else "−∞"
+    if math.isnan(x):
+        return "n/a"
+    return format(x, spec)
+
+
+def pct(x, spec: str = ".1f") -> str:
+    """A relative error as a percentage."""
+    if isinstance(x, str) or x is None:
+        return "" if x in ("", None) else str(x)
+    x = float(x)
+    if math.isinf(x) or math.isnan(x):
+        return fmt(x)
+    return format(100.0 * x, spec) + " %"
+
+
+def _cell(v) -> str:
+    text = v if isinstance(v, str) else fmt(v)
+    return text.replace("|", "\\|").replace("\n", " ")
+
+
+def md_table(header, rows, align=None) -> Markdown:
+    """A Markdown (pipe) table; ``align`` is a string of ``l``, ``r``, ``c`` per column."""
+    align = align or "l" * len(header)
+    rule = {"l": ":---", "r": "---:", "c": ":---:"}
+    lines = ["| " + " | ".join(header) + " |", "| " + " | ".join(rule[a] for a in align) + " |"]
+    lines += ["| " + " | ".join(_cell(v) for v in row) + " |" for row in rows]
+    return Markdown("\n".join(lines) + "\n")
+
+
+def bmatrix(M, spec: str = ".5g") -> str:
+    """LaTeX ``bmatrix`` of a 2-D array."""
+    M = np.atleast_2d(np.asarray(M, dtype=float))
+    body = r" \\ ".join(" & ".join(_tex_number(v, spec) for v in row) for row in M)
+    return r"\begin{bmatrix} " + body + r" \end{bmatrix}"
+
+
+def _tex_number(v: float, spec: str) -> str:
+    if v == 0:
+        return "0"
+    text = format(float(v), spec)
+    if "e" in text:
+        mant, exp = text.split("e")
+        return rf"{mant} \cdot 10^{{{int(exp)}}}"
+    return text
+
+
+def equations(*lines: str) -> Math:
+    """One displayed block of aligned equations (``&=`` alignment points allowed)."""
+    return Math(r"\begin{aligned} " + r" \\[4pt] ".join(lines) + r" \end{aligned}")
+
+
+def printed(x) -> str:
+    """A printed number as the Note prints it (shortest round-trip form)."""
+    if isinstance(x, str):
+        return x
+    text = repr(float(x))
+    return text if len(text) <= 10 else format(float(x), ".6g")

@@ -1,0 +1,130 @@
+"""Command line: ``python -m replication run | check`` (console script ``replicate``).
+
+``run`` computes every section of the Note and writes ``results.json``,
+``ledger.csv``, ``ledger.md``, ``fig1a``-``fig1c`` (``.png``, ``.svg``) and
+``timings.json`` into ``--out`` (default ``figures/``). Files are written to
+a temporary folder first and moved into place only when everything
+succeeded. ``check`` prints the ledger and exits 0 only if every row holds
+its declared status.
+
+Exit status: 0 success, 1 a check failed, 2 bad input (one line on stderr
+naming the parameter or file), 3 a solver failed or a verification did not
+pass.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+__all__ = ["main"]
+
+OUTPUTS = ("results.json", "ledger.csv", "ledger.md", "timings.json") + tuple(f"fig1{c}.{e}" for c in "abc" for e in ("png", "svg"))
+
+
+def _dump(obj) -> str:
+    return json.dumps(obj, indent=1, sort_keys=True, allow_nan=False) + "\n"
+
+
+def _run(args) -> int:
+    start = time.perf_counter()
+    from .parameters import load_config
+
+    params = load_config(args.config)
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        from .errors import ConfigError
+
+        raise ConfigError(f"--out: {out} exists and is not a directory")
+    from . import figures, ledger
+    from .pipeline import compute, jsonable
+
+    results, timings = compute(params, progress=lambda line: print(line, flush=True))
+    results = jsonable(results)
+    rows = ledger.build_ledger(results)
+    results["ledger"] = rows
+    results["ledger_summary"] = ledger.summary(rows)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=".replicate-", dir=out.parent))
+    try:
+        t0 = time.perf_counter()
+        (tmp / "results.json").write_text(_dump(results))
+        (tmp / "ledger.csv").write_text(ledger.to_csv(rows))
+        (tmp / "ledger.md").write_text(ledger.to_markdown(rows))
+        gains = {name: d["K"] for name, d in results["designs"].items()}
+        figures.save(figures.fig1a(params), tmp / "fig1a")
+        f1b, f1c = figures.fig1b_1c(params, gains)
+        figures.save(f1b, tmp / "fig1b")
+        figures.save(f1c, tmp / "fig1c")
+        timings["write outputs and figures"] = time.perf_counter() - t0
+        print(f"[{len(timings):2d}] {'write outputs and figures':<34s} {timings['write outputs and figures']:6.2f} s", flush=True)
+        timings["total (including imports)"] = time.perf_counter() - start
+        (tmp / "timings.json").write_text(_dump({k: round(v, 3) for k, v in timings.items()}))
+        out.mkdir(parents=True, exist_ok=True)
+        for name in OUTPUTS:
+            (tmp / name).replace(out / name)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    s = results["ledger_summary"]
+    counts = ", ".join(f"{g} {v['reproduced']} reproduced / {v['deviates']} deviate" for g, v in sorted(s.items()))
+    print(f"wrote {len(OUTPUTS)} files to {out}/ in {timings['total (including imports)']:.1f} s; ledger: {counts}")
+    problems = ledger.check_ledger(rows)
+    if problems:
+        print(f"warning: {len(problems)} ledger rows do not hold their declared status (run `replicate check`)", file=sys.stderr)
+    return 0
+
+
+def _check(args) -> int:
+    from . import ledger
+    from .errors import ConfigError
+
+    path = Path(args.results)
+    try:
+        results = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: results file not found (run `replicate run` first)") from None
+    except json.JSONDecodeError as exc:
+        raise ConfigError(f"{path}: not valid JSON ({exc})") from None
+    rows = results.get("ledger")
+    if rows is None:
+        raise ConfigError(f"{path}: no ledger in the results file")
+    declared = ledger.load_declared()
+    width = max(len(r["id"]) for r in rows)
+    for r in rows:
+        d = declared.get(r["id"], {}).get("status", "?")
+        mark = "ok  " if d == r["status"] else "FAIL"
+        rep = f"{r['reproduced']:.6g}" if isinstance(r["reproduced"], float) else str(r["reproduced"])
+        pub = f"{r['published']:.6g}" if isinstance(r["published"], float) else "(claim)"
+        print(f"{mark} {r['id']:<{width}s}  published {pub:>10s}  reproduced {rep:>12s}  {r['status']:<10s} (declared {d})")
+    problems = ledger.check_ledger(rows, declared)
+    for p in problems:
+        print(f"FAIL {p}", file=sys.stderr)
+    print(f"{len(rows) - len(problems)} of {len(rows)} rows hold their declared status")
+    return 1 if problems else 0
+
+
+def main(argv=None) -> int:
+    """Entry point of ``python -m replication`` and ``replicate``."""
+    parser = argparse.ArgumentParser(prog="replicate", description="Replication of Stoica & Yaesh (2002), JGCD: wing deployment by Markov-jump control.")
+    sub = parser.add_subparsers(dest="command", required=True)
+    run = sub.add_parser("run", help="compute everything, write results, ledger and figures")
+    run.add_argument("--out", default="figures", help="output directory (default: figures)")
+    run.add_argument("--config", default=None, help="TOML file overriding the Note's parameters")
+    check = sub.add_parser("check", help="print the ledger; exit 0 only if every row holds its declared status")
+    check.add_argument("--results", default="figures/results.json", help="results file (default: figures/results.json)")
+    args = parser.parse_args(argv)
+    from .errors import ConfigError, InfeasibleError, SolverFailure, VerificationError
+
+    try:
+        return _run(args) if args.command == "run" else _check(args)
+    except ConfigError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except (SolverFailure, VerificationError, InfeasibleError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 3

@@ -1,0 +1,286 @@
+"""The ledger: every printed number next to the reproduced one.
+
+Each row has ``id, quantity, where, published, reproduced, rel_error,
+tolerance, status, reason``; ``status`` is ``reproduced`` when
+``rel_error <= tolerance`` and ``deviates`` otherwise, and every
+``deviates`` row carries a reason built from the computed numbers. The
+declared status of each row (``data/declared.json``) is what ``replicate
+check`` and the tests hold the computation to.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+from importlib import resources
+
+import numpy as np
+
+from . import published
+from .parameters import MODES
+
+__all__ = ["FIELDS", "claim_measurements", "build_ledger", "load_declared", "check_ledger", "to_csv", "to_markdown", "summary"]
+
+INPUT_TOL = 1e-9
+"""Inputs are compared at the precision of ``results.json`` (10 significant digits)."""
+
+FIELDS = ("id", "quantity", "where", "published", "reproduced", "rel_error", "tolerance", "status", "reason")
+
+
+def _get(results: dict, dotted: str):
+    node = results
+    for part in dotted.split("."):
+        node = node[int(part)] if isinstance(node, list) else node[part]
+    return node
+
+
+def _num(x) -> float:
+    return float("inf") if x == "inf" else float(x)
+
+
+def claim_measurements(results: dict) -> dict:
+    """The figure behind each simulation claim of Sec. IV.B (see :data:`replication.published.CLAIMS`)."""
+    study = results["simulation"]["durations"]
+    nominal = f"{results['simulation']['nominal_duration']:g}"
+    durations = sorted(study["MJC"], key=float)
+
+    def energy(design, T):
+        return study[design][T]["elevon_energy"]
+
+    alpha = [study[d][nominal]["alpha_peak_excursion_deg"] for d in ("RC", "SDH", "MJC")]
+    effort = {T: energy("MJC", T) / min(energy("RC", T), energy("SDH", T)) for T in durations}
+    short = [T for T in durations if float(T) <= 0.15 + 1e-9]
+    long = [T for T in durations if float(T) >= 0.2 - 1e-9]
+    sdh_over_mjc = {T: energy("SDH", T) / energy("MJC", T) for T in durations}
+    return {
+        "claim.alpha_similar": max(alpha) / min(alpha),
+        "claim.mjc_less_effort": effort[nominal],
+        "claim.mjc_advantage_short": max(effort[T] for T in short),
+        "claim.mjc_advantage_diminishes": float(np.mean([sdh_over_mjc[T] for T in long]) / np.mean([sdh_over_mjc[T] for T in short])),
+    }
+
+
+def _reproduced(results: dict, pid: str):
+    """The reproduced value of printed result ``pid``."""
+    kind, *rest = pid.split(".")
+    if kind == "gamma_opt":
+        design, *mode = rest
+        value = results["designs"][design]["gamma_opt"]
+        return value[mode[0]] if mode else value
+    if kind == "K":
+        design, mode, k = rest
+        return results["designs"][design]["K"][mode][int(k)]
+    if kind == "hinf":
+        return results["deterministic_hinf"][rest[0]][rest[1]]
+    if kind == "level":
+        return results["stochastic_level"][rest[0]]
+    raise KeyError(pid)
+
+
+def _input_value(params: dict, pid: str):
+    if pid.startswith("table1."):
+        _, mode, key = pid.split(".")
+        return params[mode][key]
+    if pid.startswith("Q."):
+        i, j = int(pid[2]) - 1, int(pid[3]) - 1
+        return params["Q"][i][j]
+    mapping = {
+        "sim.lift_step": "lift_step",
+        "sim.pitch_step": "pitch_step",
+        "sim.t_deploy": "t_deploy",
+        "sim.alpha0": "alpha0_deg",
+        "sim.g": "g",
+        "sim.duration": "duration",
+    }
+    if pid in mapping:
+        return params[mapping[pid]]
+    if pid == "sim.duration_min":
+        return min(params["durations"])
+    if pid == "sim.duration_max":
+        return max(params["durations"])
+    if pid == "sim.plot_start":
+        return params["plot_window"][0]
+    if pid == "sim.plot_end":
+        return params["plot_window"][1]
+    return params[pid]
+
+
+def _rel(a: float, b: float) -> float:
+    return abs(a - b) / abs(b) if b else abs(a - b)
+
+
+def _fmt(x: float) -> str:
+    return f"{x:.4g}"
+
+
+def _reason(results: dict, pid: str, rep: float, pub: float) -> str:
+    kind, *rest = pid.split(".")
+    pg = results["published_gains"]
+    if kind == "gamma_opt":
+        checks = {c["quantity"]: c for c in results["verification"]}
+        design = rest[0]
+        check = checks.get(".".join(["designs", design, "gamma_opt", *rest[1:]]), {})
+        audit = ", ".join(f"{m} {_fmt(_num(pg['deterministic_hinf'][design][m]))}" for m in MODES)
+        return (
+            f"The printed data give {_fmt(rep)}, confirmed by {check.get('check_method', 'a second method')} "
+            f"(relative difference {check.get('agreement', float('nan')):.1e}). The Note's own printed {design} gains, "
+            f"evaluated on the printed model, give closed-loop norms {audit}: the printed model data do not reproduce "
+            f"the Note's numbers, so the discrepancy lies in the data or their reading, not in the solver."
+        )
+    if kind == "K":
+        design, mode, _ = rest
+        return (
+            f"Gains are not unique: this is the central gain at gamma_design = {results['backoff']:g} gamma_opt of this "
+            f"model, whose gamma_opt itself differs from the printed one; compare the performance of the printed gain "
+            f"in the audit rows (audit.hinf.{design}.{mode})."
+        )
+    if kind == "hinf":
+        design, mode = rest
+        return (
+            f"Norm of this replication's {design} gain designed at {_fmt(_design_level(results, design, mode))}; "
+            f"the Note's printed gain gives {_fmt(_num(pg['deterministic_hinf'][design][mode]))} on the printed model."
+        )
+    if kind == "level":
+        design = rest[0]
+        return f"Certified Markov-jump level of this replication's {design} gains; the Note's printed gains give {_fmt(_num(pg['stochastic_level'][design]))} on the printed model."
+    if kind == "audit":
+        return "The Note's printed gains, on the model as printed, do not give the printed value: the model or its data differ from the Note's."
+    if kind in ("table1",) or pid in published.INPUTS:
+        return "The model runs with a value other than the printed one (a --config override)."
+    return ""
+
+
+def _design_level(results, design, mode):
+    gd = results["designs"][design]["gamma_design"]
+    return gd[mode] if isinstance(gd, dict) else gd
+
+
+def _row(pid, quantity, where, pub, rep, tol, reason_fn) -> dict:
+    rep_f = _num(rep)
+    rel = _rel(rep_f, pub)
+    status = "reproduced" if rel <= tol else "deviates"
+    return {
+        "id": pid,
+        "quantity": quantity,
+        "where": where,
+        "published": pub,
+        "reproduced": rep_f,
+        "rel_error": rel,
+        "tolerance": tol,
+        "status": status,
+        "reason": "" if status == "reproduced" else reason_fn(),
+    }
+
+
+def build_ledger(results: dict) -> list[dict]:
+    """All ledger rows: printed inputs, results, audits of the printed gains, and simulation claims."""
+    rows = []
+    for p in published.INPUTS.values():
+        rep = _input_value(results["parameters"], p.id)
+        rows.append(_row(p.id, p.quantity, p.where, p.value, rep, INPUT_TOL, lambda p=p, rep=rep: _reason(results, p.id, rep, p.value)))
+    for p in published.RESULTS.values():
+        rep = _reproduced(results, p.id)
+        rows.append(_row(p.id, p.quantity, p.where, p.value, rep, p.tolerance, lambda p=p, rep=rep: _reason(results, p.id, _num(rep), p.value)))
+    pg = results["published_gains"]
+    for p in published.RESULTS.values():
+        kind, *rest = p.id.split(".")
+        if kind == "hinf":
+            rep = pg["deterministic_hinf"][rest[0]][rest[1]]
+        elif kind == "level":
+            rep = pg["stochastic_level"][rest[0]]
+        else:
+            continue
+        aid = f"audit.{p.id}"
+        rows.append(_row(aid, f"{p.quantity}, of the Note's printed gains", p.where, p.value, rep, p.tolerance, lambda aid=aid: _reason(results, aid, 0, 0)))
+    measured = claim_measurements(results)
+    for c in published.CLAIMS.values():
+        value = measured[c.id]
+        holds = value <= c.threshold if c.id != "claim.mjc_advantage_diminishes" else value < c.threshold
+        rows.append(
+            {
+                "id": c.id,
+                "quantity": c.quantity,
+                "where": c.where,
+                "published": f"test: {c.test}",
+                "reproduced": value,
+                "rel_error": "",
+                "tolerance": c.threshold,
+                "status": "reproduced" if holds else "deviates",
+                "reason": "" if holds else f"Measured {value:.3g} against the threshold {c.threshold:g} ({c.test}).",
+            }
+        )
+    return rows
+
+
+def load_declared() -> dict:
+    """The declared status (and, for ``deviates`` rows, the reference value) of every ledger row."""
+    return json.loads(resources.files("replication").joinpath("data/declared.json").read_text())
+
+
+def check_ledger(rows: list[dict], declared: dict | None = None) -> list[str]:
+    """Problems found: rows whose status differs from the declared one, or whose reproduced value left its reference.
+
+    An empty list means every row holds its declared status.
+    """
+    declared = load_declared() if declared is None else declared
+    problems = []
+    ids = {r["id"] for r in rows}
+    for missing in sorted(set(declared) - ids):
+        problems.append(f"{missing}: declared but not in the ledger")
+    for r in rows:
+        d = declared.get(r["id"])
+        if d is None:
+            problems.append(f"{r['id']}: no declared status")
+            continue
+        if r["status"] != d["status"]:
+            problems.append(f"{r['id']}: status {r['status']}, declared {d['status']}")
+        elif d["status"] == "deviates":
+            ref, rtol = d["reference"], d["rtol"]
+            if abs(r["reproduced"] - ref) > rtol * abs(ref):
+                problems.append(f"{r['id']}: reproduced {r['reproduced']:.8g} left its reference {ref:.8g} (rtol {rtol:g})")
+    return problems
+
+
+def to_csv(rows: list[dict]) -> str:
+    """The ledger as CSV text (fixed float formatting)."""
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=FIELDS, lineterminator="\n")
+    writer.writeheader()
+    for r in rows:
+        writer.writerow({k: (f"{v:.10g}" if isinstance(v, float) else v) for k, v in r.items()})
+    return buf.getvalue()
+
+
+def _cell(v) -> str:
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    return str(v).replace("|", "\\|")
+
+
+def to_markdown(rows: list[dict]) -> str:
+    """The ledger as a Markdown table."""
+    head = ("id", "where", "published", "reproduced", "rel_error", "tolerance", "status")
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in rows:
+        lines.append("| " + " | ".join(_cell(r[k]) for k in head) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def summary(rows: list[dict]) -> dict:
+    """Counts of rows by group (inputs, results, audits, claims) and status."""
+
+    def group(rid):
+        if rid.startswith("audit."):
+            return "audit"
+        if rid.startswith("claim."):
+            return "claims"
+        if rid in published.INPUTS:
+            return "inputs"
+        return "results"
+
+    out: dict = {}
+    for r in rows:
+        g = out.setdefault(group(r["id"]), {"reproduced": 0, "deviates": 0})
+        g[r["status"]] += 1
+    return out

@@ -1,0 +1,306 @@
+"""The model's parameters, in one place, and the readings of the Note.
+
+:class:`Parameters` holds every number the model uses: Table 1 for both wing
+states, ``l_x``, ``tau``, ``beta``, ``rho``, the rate matrix ``Q`` and the
+Sec. IV.B scenario. Its defaults are the printed numbers of
+:mod:`replication.published`; a TOML file (``--config``) overrides them.
+
+:class:`Reading` names each choice where the Note can be read more than one
+way. The as-printed reading is the default; other readings are parameters of
+the model, never edits of the code.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field, fields, replace
+from pathlib import Path
+
+import numpy as np
+
+from . import published
+from .errors import ConfigError
+from .markov import validate_rate_matrix
+
+__all__ = [
+    "ConfigError",
+    "ShortPeriod",
+    "Reading",
+    "Parameters",
+    "MODES",
+    "default_parameters",
+    "load_config",
+    "parameters_from_mapping",
+]
+
+MODES = ("folded", "open")
+"""The two wing states, in the Note's order: mode 1 = folded, mode 2 = open."""
+
+
+@dataclass(frozen=True)
+class ShortPeriod:
+    """Dimensional short-period derivatives of one wing state (Table 1).
+
+    Attributes
+    ----------
+    Zw : float
+        Z_w, 1/s.
+    ZqU0 : float
+        Z_q + U_0, ft/s.
+    Zde : float
+        Z_delta_e, ft/(s^2 rad).
+    Mde : float
+        M_delta_e, 1/s^2.
+    Zq : float
+        Z_q, ft/s.
+    Mw : float
+        M_w, 1/(ft s).
+    Mq : float
+        M_q, 1/s.
+    """
+
+    Zw: float
+    ZqU0: float
+    Zde: float
+    Mde: float
+    Zq: float
+    Mw: float
+    Mq: float
+
+    @property
+    def U0(self) -> float:
+        """True air speed U_0 = (Z_q + U_0) - Z_q, ft/s (derived from Table 1)."""
+        return self.ZqU0 - self.Zq
+
+
+CA_Q_ENTRIES = ("Zq - lx*Mq",)
+INITIAL_VW = ("alpha0_rad", "U0_alpha0_rad")
+COMMAND_SIGNS = ("minus_1g", "plus_1g")
+COUPLINGS = ("sum_j q_ij X_j",)
+
+
+@dataclass(frozen=True)
+class Reading:
+    """How the Note's ambiguous passages are read.
+
+    Every field's first allowed value is the as-printed reading.
+
+    Attributes
+    ----------
+    ca_q : str
+        The q-entry of ``C_a`` (Sec. II.B): ``"Zq - lx*Mq"`` as printed.
+    initial_vw : str
+        The initial condition of ``V_w`` (Sec. IV.B): ``"alpha0_rad"``,
+        ``V_w0 = alpha_0 pi/180`` as printed (ft/s, numerically an angle in
+        rad), or ``"U0_alpha0_rad"``, ``V_w0 = U_0 alpha_0 pi/180`` (the
+        vertical speed that makes ``alpha = V_w/U_0 = alpha_0``).
+    command_sign : str
+        The 1-g command after deployment, printed "-1 g = 32.174 ft/s^2
+        (pitch up)": ``"minus_1g"`` gives ``a_zc = -32.174 ft/s^2`` (z axis
+        down, so pitch-up acceleration is negative), ``"plus_1g"`` gives
+        ``+32.174 ft/s^2``.
+    coupling : str
+        The Markov coupling of mode i: ``"sum_j q_ij X_j"``, as LMI (6) is
+        printed (Eq. (4) prints ``X_i`` inside the sum, which would make the
+        sum vanish since the rows of ``Q`` sum to zero).
+    """
+
+    ca_q: str = CA_Q_ENTRIES[0]
+    initial_vw: str = INITIAL_VW[0]
+    command_sign: str = COMMAND_SIGNS[0]
+    coupling: str = COUPLINGS[0]
+
+    def __post_init__(self) -> None:
+        allowed = {"ca_q": CA_Q_ENTRIES, "initial_vw": INITIAL_VW, "command_sign": COMMAND_SIGNS, "coupling": COUPLINGS}
+        for name, choices in allowed.items():
+            value = getattr(self, name)
+            if value not in choices:
+                raise ConfigError(f"reading.{name}: {value!r} is not one of {', '.join(map(repr, choices))}")
+
+
+def _printed(id: str) -> float:
+    return published.INPUTS[id].value
+
+
+def _default_plant(mode: str) -> ShortPeriod:
+    return ShortPeriod(**published.TABLE1[mode])
+
+
+def _default_Q() -> tuple[tuple[float, float], tuple[float, float]]:
+    return ((_printed("Q.11"), _printed("Q.12")), (_printed("Q.21"), _printed("Q.22")))
+
+
+def _default_durations() -> tuple[float, ...]:
+    lo, hi = _printed("sim.duration_min"), _printed("sim.duration_max")
+    return tuple(float(v) for v in np.round(np.arange(lo, hi + lo / 2, lo), 10))
+
+
+@dataclass(frozen=True)
+class Parameters:
+    """All parameters of the model (Table 1, Secs. II.B, II.C, III, IV.B).
+
+    Attributes
+    ----------
+    folded, open : ShortPeriod
+        Table 1 derivatives of mode 1 (wings folded) and mode 2 (wings open).
+    lx : float
+        Accelerometer location ahead of the centre of gravity, ft.
+    tau : float
+        Elevon servo time constant, s.
+    beta : float
+        Weight on the integrated tracking error ``xi`` in ``z``.
+    rho : float
+        Weight on the elevon command ``delta_ec`` in ``z``.
+    Q : tuple of tuple of float
+        Transition rate matrix, 1/s; ``q_ij`` is the rate from mode i to j.
+    lift_step : float
+        Step in ``V_w``-dot disturbance at wing opening, ft/s^2.
+    pitch_step : float
+        Step in ``q``-dot disturbance at wing opening, rad/s^2.
+    t_deploy : float
+        Wing deployment instant, s.
+    alpha0_deg : float
+        Initial angle of attack, deg.
+    g : float
+        One g, ft/s^2.
+    duration : float
+        Nominal deployment duration, s.
+    durations : tuple of float
+        Deployment durations of the duration study, s.
+    plot_window : tuple of float
+        Time window of Figs. 1b and 1c, s.
+    reading : Reading
+        How the Note's ambiguous passages are read.
+    """
+
+    folded: ShortPeriod = field(default_factory=lambda: _default_plant("folded"))
+    open: ShortPeriod = field(default_factory=lambda: _default_plant("open"))
+    lx: float = field(default_factory=lambda: _printed("lx"))
+    tau: float = field(default_factory=lambda: _printed("tau"))
+    beta: float = field(default_factory=lambda: _printed("beta"))
+    rho: float = field(default_factory=lambda: _printed("rho"))
+    Q: tuple = field(default_factory=_default_Q)
+    lift_step: float = field(default_factory=lambda: _printed("sim.lift_step"))
+    pitch_step: float = field(default_factory=lambda: _printed("sim.pitch_step"))
+    t_deploy: float = field(default_factory=lambda: _printed("sim.t_deploy"))
+    alpha0_deg: float = field(default_factory=lambda: _printed("sim.alpha0"))
+    g: float = field(default_factory=lambda: _printed("sim.g"))
+    duration: float = field(default_factory=lambda: _printed("sim.duration"))
+    durations: tuple = field(default_factory=_default_durations)
+    plot_window: tuple = field(default_factory=lambda: (_printed("sim.plot_start"), _printed("sim.plot_end")))
+    reading: Reading = field(default_factory=Reading)
+
+    def __post_init__(self) -> None:
+        for name in ("lx", "tau", "beta", "rho", "lift_step", "pitch_step", "t_deploy", "alpha0_deg", "g", "duration"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise ConfigError(f"{name}: must be a finite number, got {value!r}")
+        if self.tau <= 0:
+            raise ConfigError(f"tau: the servo time constant must be positive, got {self.tau!r}")
+        if self.rho == 0:
+            raise ConfigError("rho: must be non-zero (R = D^T D = rho^2 must be positive definite)")
+        if self.beta == 0:
+            raise ConfigError("beta: must be non-zero (z would not see the tracking error)")
+        if self.duration <= 0 or any(d <= 0 for d in self.durations):
+            raise ConfigError("duration: deployment durations must be positive")
+        object.__setattr__(self, "Q", tuple(tuple(float(v) for v in row) for row in validate_rate_matrix(self.Q)))
+
+    def mode(self, mode: str) -> ShortPeriod:
+        """Return the Table 1 data of ``mode`` (``"folded"`` or ``"open"``)."""
+        if mode not in MODES:
+            raise ConfigError(f"mode: {mode!r} is not one of {MODES}")
+        return getattr(self, mode)
+
+    @property
+    def Q_matrix(self) -> np.ndarray:
+        """The rate matrix as a 2 x 2 array, 1/s."""
+        return np.array(self.Q, dtype=float)
+
+    def with_reading(self, **changes) -> "Parameters":
+        """Return a copy with the reading's fields ``changes`` replaced."""
+        return replace(self, reading=replace(self.reading, **changes))
+
+
+def default_parameters() -> Parameters:
+    """The Note's parameters as printed, read as printed."""
+    return Parameters()
+
+
+_SCALAR_KEYS = ("beta", "rho", "tau", "lx")
+_PLANT_KEYS = tuple(f.name for f in fields(ShortPeriod))
+
+
+def parameters_from_mapping(config: dict, source: str = "config") -> Parameters:
+    """Build :class:`Parameters` from a mapping of overrides (a parsed TOML file).
+
+    Parameters
+    ----------
+    config : dict
+        Keys ``beta``, ``rho``, ``tau``, ``lx``, ``Q`` (2 x 2 nested list),
+        tables ``[folded]`` and ``[open]`` with Table 1 entries (``Zw``,
+        ``ZqU0``, ``Zde``, ``Mde``, ``Zq``, ``Mw``, ``Mq``), and a table
+        ``[reading]`` with the fields of :class:`Reading`.
+    source : str
+        Name used in error messages.
+
+    Raises
+    ------
+    ConfigError
+        For an unknown key, a value of the wrong type, or an invalid value.
+    """
+    changes: dict = {}
+    for key, value in config.items():
+        if key in _SCALAR_KEYS:
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise ConfigError(f"{key}: must be a number, got {value!r} ({source})")
+            changes[key] = float(value)
+        elif key == "Q":
+            changes["Q"] = value
+        elif key in MODES:
+            if not isinstance(value, dict):
+                raise ConfigError(f"{key}: must be a table of Table 1 entries ({source})")
+            plant = {}
+            for entry, number in value.items():
+                if entry not in _PLANT_KEYS:
+                    raise ConfigError(f"{key}.{entry}: unknown Table 1 entry; known: {', '.join(_PLANT_KEYS)} ({source})")
+                if isinstance(number, bool) or not isinstance(number, (int, float)) or not math.isfinite(number):
+                    raise ConfigError(f"{key}.{entry}: must be a finite number, got {number!r} ({source})")
+                plant[entry] = float(number)
+            changes[key] = replace(_default_plant(key), **plant)
+        elif key == "reading":
+            if not isinstance(value, dict):
+                raise ConfigError(f"reading: must be a table ({source})")
+            known = {f.name for f in fields(Reading)}
+            for entry in value:
+                if entry not in known:
+                    raise ConfigError(f"reading.{entry}: unknown reading; known: {', '.join(sorted(known))} ({source})")
+            changes["reading"] = Reading(**value)
+        else:
+            known = ", ".join((*_SCALAR_KEYS, "Q", *MODES, "reading"))
+            raise ConfigError(f"{key}: unknown parameter; known: {known} ({source})")
+    return Parameters(**changes)
+
+
+def load_config(path: str | Path | None) -> Parameters:
+    """Read a TOML file of overrides; ``None`` gives the printed parameters.
+
+    Raises
+    ------
+    ConfigError
+        If the file is missing, is not valid TOML, or holds an invalid key.
+    """
+    if path is None:
+        return default_parameters()
+    path = Path(path)
+    try:
+        text = path.read_bytes().decode("utf-8")
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: config file not found") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"{path}: cannot read config file ({exc})") from None
+    try:
+        config = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{path}: TOML syntax error: {exc}") from None
+    return parameters_from_mapping(config, source=str(path))

@@ -1,0 +1,135 @@
+"""The whole replication, stage by stage: everything ``results.json`` holds.
+
+:func:`compute` runs the stages in the Note's order and returns the results
+(JSON-ready, no figures) with the time of each stage.
+"""
+
+from __future__ import annotations
+
+import time
+from contextlib import contextmanager
+from dataclasses import asdict
+
+import numpy as np
+
+from . import published
+from .augmentation import augmented_plants
+from .design import BACKOFF, design_mjc, design_rc, design_sdh
+from .deterministic import closed_loop_norm
+from .markov import transition_probabilities
+from .parameters import MODES, Parameters
+from .plant import open_loop_poles
+from .simulation import duration_study
+from .stochastic import CERT_RTOL, stochastic_level
+from .verification import agreement, bound
+
+__all__ = ["compute", "DESIGNS", "jsonable"]
+
+DESIGNS = ("RC", "SDH", "MJC")
+
+
+def jsonable(obj, digits: int = 10):
+    """Nested lists/dicts of plain floats rounded to ``digits`` significant digits.
+
+    Infinite values become the strings ``"inf"``/``"-inf"``; keys are kept.
+    """
+    if isinstance(obj, dict):
+        return {str(k): jsonable(v, digits) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [jsonable(v, digits) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return jsonable(obj.tolist(), digits)
+    if isinstance(obj, (bool, np.bool_)):
+        return bool(obj)
+    if isinstance(obj, (int, np.integer)) and not isinstance(obj, bool):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        x = float(obj)
+        if np.isinf(x):
+            return "inf" if x > 0 else "-inf"
+        if np.isnan(x):
+            return "nan"
+        return float(f"{x:.{digits}g}") if x != 0 else 0.0
+    return obj
+
+
+class _Stages:
+    """Times each stage and prints one progress line per stage."""
+
+    def __init__(self, progress):
+        self.times: dict[str, float] = {}
+        self.progress = progress
+
+    @contextmanager
+    def __call__(self, name: str):
+        start = time.perf_counter()
+        yield
+        self.times[name] = time.perf_counter() - start
+        if self.progress:
+            self.progress(f"[{len(self.times):2d}] {name:<34s} {self.times[name]:6.2f} s")
+
+
+def _poles(values) -> list:
+    return [[float(v.real), float(v.imag)] for v in values]
+
+
+def _norms(plants, gains: dict, what: str, checks: list) -> dict:
+    out = {}
+    for mode, plant in zip(MODES, plants):
+        norm = closed_loop_norm(plant, gains[mode])
+        if norm.stable:
+            checks.append(agreement(f"{what}.{mode}", "H-infinity norm, SLICOT ab13dd", norm.value, "dense frequency sweep, refined", norm.sweep, 1e-6))
+        out[mode] = norm.value
+    return out
+
+
+def _level(plants, gains: dict, Q, what: str, checks: list) -> float:
+    level = stochastic_level(plants, [gains[m] for m in MODES], Q)
+    if level.mean_square_stable:
+        checks.append(bound(what, f"max eigenvalue of Eq. (4) with the certificate X_i at level (1 + {CERT_RTOL:.0e})", level.certificate_max_eig, "negative definite", 0.0))
+    return level.value
+
+
+def compute(params: Parameters, progress=print) -> tuple[dict, dict]:
+    """Run every section of the Note on ``params``.
+
+    Returns
+    -------
+    results : dict
+        JSON-ready results (see the README for the names).
+    timings : dict
+        Seconds per stage.
+    """
+    stage = _Stages(progress)
+    checks: list = []
+    results: dict = {"parameters": asdict(params), "backoff": BACKOFF}
+    with stage("plant and augmentation (II.B-C)"):
+        plants = augmented_plants(params)
+        results["plant"] = {mode: p._asdict() for mode, p in zip(MODES, plants)}
+        results["open_loop_poles"] = {mode: _poles(open_loop_poles(params, mode)) for mode in MODES}
+        results["augmented_poles"] = {mode: _poles(np.sort_complex(np.linalg.eigvals(p.A))) for mode, p in zip(MODES, plants)}
+    with stage("Markov chain (III, Fig. 1a)"):
+        t = np.linspace(0.0, 10.0, 101)
+        P = transition_probabilities(params.Q, t)
+        results["markov"] = {"Q": params.Q, "t": t, "P11": P[:, 0, 0], "P12": P[:, 0, 1]}
+    designs = {}
+    for name, fn in (("RC", design_rc), ("SDH", design_sdh), ("MJC", design_mjc)):
+        with stage(f"design {name} (IV)"):
+            designs[name] = fn(params)
+            checks += designs[name].verification
+    results["designs"] = {name: {"gamma_opt": d.gamma_opt, "gamma_design": d.gamma_design, "K": {m: np.ravel(d.K[m]) for m in MODES}} for name, d in designs.items()}
+    gains = {name: {m: np.ravel(d.K[m]) for m in MODES} for name, d in designs.items()}
+    printed = {name: {m: np.array(published.PRINTED_GAINS[name][m]) for m in MODES} for name in DESIGNS}
+    with stage("deterministic comparison (IV.A)"):
+        results["deterministic_hinf"] = {name: _norms(plants, gains[name], f"deterministic_hinf.{name}", checks) for name in DESIGNS}
+        printed_hinf = {name: _norms(plants, printed[name], f"published_gains.deterministic_hinf.{name}", checks) for name in DESIGNS}
+    with stage("stochastic comparison (IV.A)"):
+        Q = params.Q_matrix
+        results["stochastic_level"] = {name: _level(plants, gains[name], Q, f"stochastic_level.{name}", checks) for name in DESIGNS}
+        printed_level = {name: _level(plants, printed[name], Q, f"published_gains.stochastic_level.{name}", checks) for name in DESIGNS}
+    results["published_gains"] = {"K": printed, "deterministic_hinf": printed_hinf, "stochastic_level": printed_level}
+    with stage("simulations (IV.B)"):
+        results["simulation"] = {"durations": duration_study(params, gains), "nominal_duration": params.duration}
+        results["published_gains"]["simulation"] = {"durations": duration_study(params, printed)}
+    results["verification"] = checks
+    return results, stage.times

@@ -1,0 +1,121 @@
+"""Numerical plumbing for the LMIs: scaling, strict inequalities, solving.
+
+The LMIs of this problem are badly scaled (entries from 1e-2 to 7e2). Every
+SDP of the package goes through this module, which
+
+* balances the state with one diagonal similarity common to all modes
+  (:func:`state_scaling`, ``scipy.linalg.matrix_balance``) and maps the
+  variables back afterwards;
+* turns a strict inequality ``M < 0`` into ``(M + M^T)/2 <= -margin I``
+  with a stated margin (:func:`strictly_negative`), and checks after the
+  solve that the assembled block really was symmetric;
+* treats any solver status other than ``optimal`` as a failure: it tries the
+  next solver, and raises :class:`~replication.errors.SolverFailure` if none
+  succeeds (:func:`solve`).
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import cvxpy as cp
+import numpy as np
+from scipy.linalg import matrix_balance
+
+from .augmentation import AugmentedPlant
+from .errors import SolverFailure
+
+__all__ = ["MARGIN", "SOLVERS", "state_scaling", "scale_plant", "strictly_negative", "check_symmetric", "solve", "installed_solvers"]
+
+MARGIN = 1e-8
+"""Margin of the strict inequalities, relative to the (scaled, order-one) data."""
+
+SOLVERS = ("CLARABEL", "SCS")
+"""Solvers tried in order; the first one returning ``optimal`` is used."""
+
+_SOLVER_OPTIONS = {
+    "CLARABEL": {},
+    "SCS": {"eps_abs": 1e-9, "eps_rel": 1e-9, "max_iters": 200000},
+}
+
+
+def installed_solvers() -> tuple[str, ...]:
+    """The solvers of :data:`SOLVERS` that cvxpy can use here."""
+    return tuple(s for s in SOLVERS if s in cp.installed_solvers())
+
+
+def state_scaling(matrices) -> np.ndarray:
+    """A diagonal state scaling ``T`` common to all modes.
+
+    Balances ``sum_i |A_i|`` (no permutation) with
+    :func:`scipy.linalg.matrix_balance`; powers of two, so the scaling is
+    exact in floating point. Use ``x = T x_s``.
+
+    Parameters
+    ----------
+    matrices : sequence of numpy.ndarray, each (n, n)
+        State matrices of the modes.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n, n)
+    """
+    total = sum(np.abs(np.asarray(A, dtype=float)) for A in matrices)
+    _, (scale, _) = matrix_balance(total, permute=False, separate=True)
+    return np.diag(scale)
+
+
+def scale_plant(plant: AugmentedPlant, T: np.ndarray) -> AugmentedPlant:
+    """The plant in scaled coordinates ``x = T x_s``: ``(T^-1 A T, T^-1 B, T^-1 G, L T, D)``."""
+    Ti = np.diag(1.0 / np.diag(T))
+    return AugmentedPlant(Ti @ plant.A @ T, Ti @ plant.B, Ti @ plant.G, plant.L @ T, plant.D)
+
+
+def strictly_negative(M: cp.Expression, margin: float = MARGIN) -> cp.Constraint:
+    """The constraint ``(M + M^T)/2 <= -margin I`` standing for ``M < 0``."""
+    return (M + M.T) / 2 << -margin * np.eye(M.shape[0])
+
+
+def check_symmetric(M: np.ndarray, what: str, rtol: float = 1e-7) -> None:
+    """Raise if the assembled block ``M`` (a solved value) is not symmetric.
+
+    cvxpy symmetrises a PSD constraint silently; an asymmetric block means
+    the LMI was assembled wrongly, not that the solver erred.
+    """
+    scale = max(np.abs(M).max(), 1.0)
+    if np.abs(M - M.T).max() > rtol * scale:
+        raise AssertionError(f"{what}: the assembled LMI block is not symmetric (max |M - M^T| = {np.abs(M - M.T).max():.3g})")
+
+
+def solve(problem: cp.Problem, what: str, solvers=None) -> str:
+    """Solve ``problem``; return the name of the solver that reached ``optimal``.
+
+    Statuses other than ``optimal`` (``optimal_inaccurate``, ``infeasible``,
+    ``unbounded``, a ``SolverError``) are failures: the next solver is
+    tried. ``infeasible`` from every solver raises
+    :class:`~replication.errors.InfeasibleError`; anything else
+    :class:`~replication.errors.SolverFailure`.
+    """
+    from .errors import InfeasibleError
+
+    solvers = tuple(solvers or installed_solvers())
+    if not solvers:
+        raise SolverFailure(f"{what}: none of the solvers {', '.join(SOLVERS)} is installed (pip install clarabel)")
+    outcomes = []
+    for name in solvers:
+        if name not in cp.installed_solvers():
+            outcomes.append(f"{name}: not installed")
+            continue
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                problem.solve(solver=name, **_SOLVER_OPTIONS.get(name, {}))
+        except cp.error.SolverError as exc:
+            outcomes.append(f"{name}: SolverError ({exc})")
+            continue
+        if problem.status == cp.OPTIMAL:
+            return name
+        outcomes.append(f"{name}: {problem.status}")
+    if all(o.endswith(": infeasible") for o in outcomes):
+        raise InfeasibleError(f"{what}: infeasible ({'; '.join(outcomes)})")
+    raise SolverFailure(f"{what}: no solver returned optimal ({'; '.join(outcomes)})")

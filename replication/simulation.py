@@ -1,0 +1,163 @@
+"""Sec. IV.B: time responses through the wing deployment (Figs. 1b and 1c).
+
+The scenario, as the Note describes it: the closed loop of Sec. II.C starts
+folded at ``x_0 = [V_w0, 0, 0, 0]``, ``V_w0 = alpha_0 pi/180`` (as printed;
+see :class:`~replication.parameters.Reading`), with a zero acceleration
+command. The wings open at ``t_d = 5 s`` over a deployment time ``T``
+(0.1 s nominal), during which plant, controller gains, the lift and pitch
+disturbance steps (18 ft/s^2, 0.56) and the 1-g command are interpolated
+linearly from their folded to their open values.
+
+The linear time-varying system is integrated with an exponential
+integrator on a uniform grid that has ``t_d`` and ``t_d + T`` as nodes:
+exact for the frozen (constant) phases, second order (midpoint, with
+:data:`WINDOW_SUBSTEPS` substeps per step) inside the deployment window.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from scipy.linalg import expm
+
+from .augmentation import augmented_plants
+from .parameters import Parameters
+
+__all__ = ["STEP", "Response", "deployment_fraction", "exogenous_input", "initial_state", "simulate", "metrics", "duration_study"]
+
+STEP = 1e-3
+"""Integration step, s."""
+
+WINDOW_SUBSTEPS = 8
+"""Midpoint substeps per step inside the deployment window (error below 1e-5 of the peak: tested against Radau)."""
+
+
+class Response(NamedTuple):
+    """A simulated response.
+
+    Attributes
+    ----------
+    t : numpy.ndarray
+        Time, s.
+    x : numpy.ndarray, shape (len(t), 4)
+        State ``[V_w (ft/s), q (rad/s), delta_e (rad), xi (ft/s)]``.
+    alpha_deg : numpy.ndarray
+        Angle of attack ``V_w / U_0`` in degrees (``U_0`` interpolated).
+    elevon_deg : numpy.ndarray
+        Elevon angle ``delta_e`` in degrees.
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    alpha_deg: np.ndarray
+    elevon_deg: np.ndarray
+
+
+def deployment_fraction(t, t_deploy: float, duration: float):
+    """Fraction ``s(t)`` of the deployment completed: 0 before ``t_deploy``, 1 after ``t_deploy + duration``."""
+    return np.clip((np.asarray(t, dtype=float) - t_deploy) / duration, 0.0, 1.0)
+
+
+def exogenous_input(params: Parameters, s: float) -> np.ndarray:
+    """``w = [a_zc, Vw_dist_dot, q_dist_dot]`` at deployment fraction ``s`` (ft/s^2, ft/s^2, rad/s^2)."""
+    sign = -1.0 if params.reading.command_sign == "minus_1g" else 1.0
+    return s * np.array([sign * params.g, params.lift_step, params.pitch_step])
+
+
+def initial_state(params: Parameters) -> np.ndarray:
+    """``x_0 = [V_w0, 0, 0, 0]`` per the reading of ``V_w0`` (Sec. IV.B)."""
+    alpha0 = params.alpha0_deg * np.pi / 180.0
+    vw0 = alpha0 if params.reading.initial_vw == "alpha0_rad" else params.folded.U0 * alpha0
+    return np.array([vw0, 0.0, 0.0, 0.0])
+
+
+def _step_map(A: np.ndarray, f: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
+    """Exact map over ``h`` of ``x' = A x + f`` (``f`` constant): ``x -> Phi x + gamma``."""
+    n = A.shape[0]
+    M = np.zeros((n + 1, n + 1))
+    M[:n, :n] = A
+    M[:n, n] = f
+    E = expm(M * h)
+    return E[:n, :n], E[:n, n]
+
+
+def simulate(params: Parameters, gains: dict, duration: float | None = None, t_end: float | None = None, step: float = STEP) -> Response:
+    """Simulate the Sec. IV.B scenario for the gains ``{"folded": K_1, "open": K_2}``.
+
+    Parameters
+    ----------
+    params : Parameters
+    gains : dict
+        Mode gains, each (1, 4) or (4,), ``u = K x``.
+    duration : float, optional
+        Deployment duration ``T``, s (default ``params.duration``).
+    t_end : float, optional
+        Final time, s (default the end of the Figs. 1b-1c window).
+    step : float
+        Integration step, s; ``t_deploy`` and ``t_deploy + T`` must be nodes.
+    """
+    T = params.duration if duration is None else float(duration)
+    t_end = params.plot_window[1] if t_end is None else float(t_end)
+    td = params.t_deploy
+    for name, value in (("t_deploy", td), ("duration", T), ("t_end", t_end)):
+        if abs(value / step - round(value / step)) > 1e-9:
+            raise ValueError(f"{name}: {value} s is not a multiple of the step {step} s")
+    f, o = augmented_plants(params)
+    K1 = np.asarray(gains["folded"], dtype=float).reshape(1, -1)
+    K2 = np.asarray(gains["open"], dtype=float).reshape(1, -1)
+    nsteps = int(round(t_end / step))
+    t = np.arange(nsteps + 1) * step
+    x = np.empty((nsteps + 1, 4))
+    x[0] = initial_state(params)
+    frozen = {}
+    for k in range(nsteps):
+        s = float(deployment_fraction(t[k] + step / 2, td, T))
+        if s in (0.0, 1.0):
+            if s not in frozen:
+                A = (o if s else f).A + (o if s else f).B @ (K2 if s else K1)
+                G = (o if s else f).G
+                frozen[s] = _step_map(A, G @ exogenous_input(params, s), step)
+            Phi, gam = frozen[s]
+            x[k + 1] = Phi @ x[k] + gam
+            continue
+        xk, h = x[k], step / WINDOW_SUBSTEPS
+        for j in range(WINDOW_SUBSTEPS):
+            s = float(deployment_fraction(t[k] + (j + 0.5) * h, td, T))
+            A = (1 - s) * f.A + s * o.A + f.B @ ((1 - s) * K1 + s * K2)
+            G = (1 - s) * f.G + s * o.G
+            Phi, gam = _step_map(A, G @ exogenous_input(params, s), h)
+            xk = Phi @ xk + gam
+        x[k + 1] = xk
+    s_all = deployment_fraction(t, td, T)
+    U0 = (1 - s_all) * params.folded.U0 + s_all * params.open.U0
+    return Response(t, x, np.degrees(x[:, 0] / U0), np.degrees(x[:, 2]))
+
+
+def metrics(params: Parameters, response: Response) -> dict:
+    """Per-response figures after deployment (``t >= t_deploy``).
+
+    Returns
+    -------
+    dict
+        ``alpha_peak_excursion_deg``: ``max |alpha(t) - alpha(t_d)|``, deg;
+        ``elevon_peak_deg``: ``max |delta_e(t)|``, deg;
+        ``elevon_energy``: ``int delta_e^2 dt`` over ``[t_d, t_end]``, rad^2 s.
+    """
+    after = response.t >= params.t_deploy - 1e-12
+    t = response.t[after]
+    alpha = response.alpha_deg[after]
+    de = np.radians(response.elevon_deg[after])
+    return {
+        "alpha_peak_excursion_deg": float(np.max(np.abs(alpha - alpha[0]))),
+        "elevon_peak_deg": float(np.max(np.abs(response.elevon_deg[after]))),
+        "elevon_energy": float(np.trapezoid(de**2, t)),
+    }
+
+
+def duration_study(params: Parameters, designs_gains: dict) -> dict:
+    """Metrics per design for every deployment duration of ``params.durations``.
+
+    Returns ``{design: {f"{T:g}": metrics}}``.
+    """
+    return {name: {f"{T:g}": metrics(params, simulate(params, gains, duration=T)) for T in params.durations} for name, gains in designs_gains.items()}

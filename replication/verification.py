@@ -1,0 +1,52 @@
+"""Records of the second, independent check behind every reported number.
+
+Each check becomes one entry of ``results.json["verification"]``. A check
+that fails raises :class:`~replication.errors.VerificationError`: an
+unverified number is not reported.
+"""
+
+from __future__ import annotations
+
+import math
+
+from .errors import VerificationError
+
+__all__ = ["agreement", "bound"]
+
+
+def agreement(quantity: str, method: str, value: float, check_method: str, check_value: float, tolerance: float) -> dict:
+    """Two methods must agree to ``tolerance`` (relative)."""
+    rel = abs(value - check_value) / max(abs(check_value), 1e-300)
+    entry = {
+        "quantity": quantity,
+        "kind": "agreement",
+        "method": method,
+        "value": value,
+        "check_method": check_method,
+        "check_value": check_value,
+        "agreement": rel,
+        "tolerance": tolerance,
+        "passed": bool(rel <= tolerance),
+    }
+    if not entry["passed"]:
+        raise VerificationError(f"{quantity}: {method} gives {value:.8g}, {check_method} {check_value:.8g} (relative difference {rel:.2e} > {tolerance:.0e})")
+    return entry
+
+
+def bound(quantity: str, method: str, value: float, check_method: str, limit: float, tolerance: float = 0.0) -> dict:
+    """``value`` must not exceed ``limit (1 + tolerance)`` (a certificate, a stability margin)."""
+    ok = math.isfinite(value) and value <= limit * (1 + tolerance) if limit >= 0 else value <= limit
+    entry = {
+        "quantity": quantity,
+        "kind": "bound",
+        "method": method,
+        "value": value,
+        "check_method": check_method,
+        "check_value": limit,
+        "agreement": value - limit,
+        "tolerance": tolerance,
+        "passed": bool(ok),
+    }
+    if not ok:
+        raise VerificationError(f"{quantity}: {method} gives {value:.8g}, above the bound {limit:.8g} ({check_method})")
+    return entry

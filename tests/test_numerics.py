@@ -1,0 +1,95 @@
+"""Sec. III numerics: LMI (6), the central gain of LMI (5), Riccati cross-checks, norms.
+
+Property-based tests run on random small systems.
+"""
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from replication.augmentation import AugmentedPlant
+from replication.deterministic import closed_loop_norm, frequency_sweep_norm, hinf_norm
+from replication.errors import InfeasibleError
+from replication.riccati import coupled_riccati, hinf_riccati, riccati_gain, sdh_riccati_gamma
+from replication.stochastic import stochastic_level
+from replication.theorem import brl4_matrix, closed_loop, solve_lmi6
+
+
+def random_plant(seed: int, n: int = 3) -> AugmentedPlant:
+    rng = np.random.default_rng(seed)
+    A = rng.normal(size=(n, n)) - 1.5 * np.eye(n)
+    B = rng.normal(size=(n, 1))
+    G = rng.normal(size=(n, 2))
+    L = np.vstack([rng.normal(size=(1, n)), np.zeros((1, n))])
+    D = np.array([[0.0], [rng.uniform(0.5, 2.0)]])
+    return AugmentedPlant(A, B, G, L, D)
+
+
+SETTINGS = settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+
+
+@SETTINGS
+@given(st.integers(0, 10_000))
+def test_lmi_gamma_equals_riccati_gamma(seed):
+    plant = random_plant(seed)
+    lmi = solve_lmi6([plant]).gamma
+    ric = sdh_riccati_gamma(plant)
+    assert lmi == pytest.approx(ric, rel=1e-4)
+
+
+@SETTINGS
+@given(st.integers(0, 10_000))
+def test_norm_equals_frequency_sweep(seed):
+    plant = random_plant(seed)
+    level = 1.05 * sdh_riccati_gamma(plant)
+    X = hinf_riccati(plant.A, plant.G, plant.L.T @ plant.L, level, B=plant.B, R=plant.D.T @ plant.D)
+    K = riccati_gain(plant, X)
+    norm = closed_loop_norm(plant, K)
+    assert norm.stable
+    assert norm.value == pytest.approx(frequency_sweep_norm(closed_loop(plant, K))[0], rel=1e-6)
+    assert norm.value <= level * (1 + 1e-9)
+
+
+def test_central_gain_solves_eq4_for_the_mjc_solution(plants, params):
+    Q = params.Q_matrix
+    opt = solve_lmi6(plants, Q=Q)
+    sol = solve_lmi6(plants, Q=Q, gamma=1.01 * opt.gamma)
+    assert max(sol.lmi_max_eig) < 0 and max(sol.brl_max_eig) < 0 and sol.S_min_eig > 0
+    X = [np.linalg.inv(S) for S in sol.S]
+    for i in range(2):
+        M = brl4_matrix(plants[i], sol.K[i], X[i], [(Q[i, 1 - i], X[1 - i])], sol.gamma, Q[i, i])
+        scale = np.abs(M).max()
+        assert np.max(np.linalg.eigvalsh(M)) < 1e-9 * scale
+
+
+def test_infeasible_gamma_is_an_error(plants):
+    with pytest.raises(InfeasibleError):
+        solve_lmi6([plants[0]], gamma=15.0)
+
+
+def test_sdh_optimum_by_two_methods(plants):
+    for plant, expected in zip(plants, (21.3843, 13.3664)):
+        lmi, ric = solve_lmi6([plant]).gamma, sdh_riccati_gamma(plant)
+        assert lmi == pytest.approx(ric, rel=1e-4)
+        assert ric == pytest.approx(expected, rel=1e-5)
+
+
+def test_coupled_riccati_brackets_the_theorem_optimum(plants, params):
+    opt = solve_lmi6(plants, Q=params.Q_matrix).gamma
+    assert coupled_riccati(plants, params.Q_matrix, opt * (1 + 1e-4)) is not None
+    assert coupled_riccati(plants, params.Q_matrix, opt * (1 - 1e-4)) is None
+
+
+def test_stochastic_level_of_a_single_mode_system_is_its_norm():
+    # with no jumps out of mode 2 started in mode 2 ... use identical modes: the jump is invisible
+    plant = random_plant(7)
+    sol = solve_lmi6([plant], gamma=1.1 * solve_lmi6([plant]).gamma)
+    Q = np.array([[-1.0, 1.0], [1.0, -1.0]])
+    level = stochastic_level([plant, plant], [sol.K[0], sol.K[0]], Q)
+    assert level.value == pytest.approx(closed_loop_norm(plant, sol.K[0]).value, rel=2e-4)
+    assert level.certificate_max_eig < 0
+
+
+def test_unstable_closed_loop_has_infinite_norm(plants):
+    assert hinf_norm(closed_loop(plants[0], np.zeros(4))).value == float("inf")

@@ -1,0 +1,31 @@
+"""Write ``replication/data/declared.json`` from a results file: the declared status of every ledger row.
+
+A maintainer's tool, run by hand after a reviewed change of the model, never by the build:
+``python tools/declare.py figures/results.json``. Each ``deviates`` row records its reproduced value as
+the reference that the tests and ``replicate check`` then hold tightly (relative tolerance by kind).
+Review the diff of the JSON before committing it: a status that flips is a finding, not a formality.
+"""
+
+import json
+import sys
+from pathlib import Path
+
+RTOL = {"gamma_opt": 1e-4, "hinf": 1e-4, "level": 1e-4, "audit": 1e-5, "K": 5e-3, "claim": 1e-3}
+
+
+def main(path: str) -> None:
+    rows = json.loads(Path(path).read_text())["ledger"]
+    declared = {}
+    for r in rows:
+        entry = {"status": r["status"]}
+        if r["status"] == "deviates":
+            entry["reference"] = r["reproduced"]
+            entry["rtol"] = RTOL.get(r["id"].split(".")[0], 1e-9)
+        declared[r["id"]] = entry
+    out = Path(__file__).resolve().parent.parent / "replication" / "data" / "declared.json"
+    out.write_text(json.dumps(declared, indent=1, sort_keys=True) + "\n")
+    print(f"wrote {len(declared)} declared statuses to {out}")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1] if len(sys.argv) > 1 else "figures/results.json")

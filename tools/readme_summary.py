@@ -1,0 +1,35 @@
+"""Regenerate the README's ledger summary (between the markers) from ``figures/results.json``.
+
+Run by ``make replicate``; ``tests/test_readme.py`` fails if the README block is stale.
+"""
+
+import json
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+START, END = "<!-- ledger-summary:start -->", "<!-- ledger-summary:end -->"
+
+
+def block(results: dict) -> str:
+    rows = {r["id"]: r for r in results["ledger"]}
+    lines = [START, "", "| quantity | published | reproduced | rel. error | status |", "|---|---|---|---|---|"]
+    for rid in ("gamma_opt.RC", "gamma_opt.SDH.folded", "gamma_opt.SDH.open", "gamma_opt.MJC", "level.RC", "level.SDH", "level.MJC"):
+        r = rows[rid]
+        lines.append(f"| {r['quantity']} | {r['published']:.4g} | {r['reproduced']:.4g} | {r['rel_error']:.1%} | {r['status']} |")
+    lines.append("")
+    counts = "; ".join(f"{g}: {v['reproduced']} reproduced, {v['deviates']} deviate" for g, v in sorted(results["ledger_summary"].items()))
+    lines += [f"Ledger rows by group: {counts}.", "", END]
+    return "\n".join(lines)
+
+
+def render(readme: str, results: dict) -> str:
+    a, b = readme.index(START), readme.index(END) + len(END)
+    return readme[:a] + block(results) + readme[b:]
+
+
+if __name__ == "__main__":
+    results = json.loads(Path(sys.argv[1] if len(sys.argv) > 1 else ROOT / "figures" / "results.json").read_text())
+    path = ROOT / "README.md"
+    path.write_text(render(path.read_text(), results))
+    print(f"updated the ledger summary in {path}")
