@@ -2,18 +2,28 @@
 
 Nothing here computes anything about the model: every number shown by the
 book comes from :mod:`replication`. These helpers only turn numbers into
-Markdown tables and LaTeX matrices (pandas is not a dependency of the book).
+Markdown tables and LaTeX matrices (pandas is not a dependency of the book),
+and :func:`per_build` lets the pages of one build share a result instead of
+recomputing it.
 """
 
 from __future__ import annotations
 
+import hashlib
 import math
+import os
+import pickle
+import shutil
+from pathlib import Path
 
 import numpy as np
 from IPython.display import Markdown, Math
 
-MARK = {"reproduced": "✅ reproduced", "deviates": "❌ deviates"}
-"""How a ledger status is shown."""
+MARK = {"reproduced": "✔ **reproduced**", "deviates": "✘ **deviates**"}
+"""How a ledger status is shown in a Markdown table."""
+
+MARK_TEXT = {"reproduced": "✔ reproduced", "deviates": "✘ deviates"}
+"""How a ledger status is shown as plain text (glued into prose)."""
 
 
 def fmt(x, spec: str = ".4g") -> str:
@@ -84,3 +94,47 @@ def printed(x) -> str:
         return x
     text = repr(float(x))
     return text if len(text) <= 10 else format(float(x), ".6g")
+
+
+PER_BUILD = Path(__file__).resolve().parent / "_build" / ".per_build"
+"""Where :func:`per_build` keeps the results of the current build."""
+
+
+def _source_digest() -> str:
+    import replication
+
+    digest = hashlib.sha256()
+    root = Path(replication.__file__).resolve().parent
+    for path in sorted(root.rglob("*")):
+        if path.suffix in (".py", ".json", ".toml") and "__pycache__" not in path.parts:
+            digest.update(str(path.relative_to(root)).encode())
+            digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
+def per_build(name: str, fn, *args, **kwargs):
+    """``fn(*args, **kwargs)``, computed once per book build and shared by its pages.
+
+    The notebooks of one build are kernels started by the same Sphinx process, so
+    the parent process id identifies the build; the key also holds a digest of the
+    package's source and the arguments, so a changed package or parameter is
+    recomputed. Nothing outlives the build: the folder of an earlier build is
+    removed when a new build stores its first result.
+    """
+    key = hashlib.sha256(f"{_source_digest()}|{name}|{args!r}|{sorted(kwargs.items())!r}".encode()).hexdigest()[:20]
+    folder = PER_BUILD / f"build-{os.getppid()}"
+    path = folder / f"{name}-{key}.pkl"
+    if path.is_file():
+        with path.open("rb") as f:
+            return pickle.load(f)
+    value = fn(*args, **kwargs)
+    if not folder.is_dir():
+        if PER_BUILD.is_dir():
+            for old in PER_BUILD.iterdir():
+                shutil.rmtree(old, ignore_errors=True)
+        folder.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(f".tmp{os.getpid()}")
+    with tmp.open("wb") as f:
+        pickle.dump(value, f)
+    tmp.replace(path)
+    return value

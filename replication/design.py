@@ -114,8 +114,10 @@ def design_rc(params: Parameters) -> Design:
     if any(not (np.allclose(p.B, plants[0].B) and np.allclose(p.D, plants[0].D)) for p in plants):
         raise VerificationError("RC: B and D differ between modes; the common-S elimination does not apply")
     opt = solve_lmi6(plants, common=True, what="RC LMI")
-    second = solve_lmi6(plants, common=True, what="RC LMI (second solver)", solvers=("SCS",))
-    checks = [agreement("designs.RC.gamma_opt", "LMI (6), common S, max gamma^-2 (Clarabel)", opt.gamma, "the same LMI solved by SCS", second.gamma, GAMMA_RTOL)]
+    second = solve_lmi6(plants, common=True, what="RC LMI (second solver)", solvers=("SCS",), coordinates=np.linalg.cholesky(opt.S[0]))
+    checks = [
+        agreement("designs.RC.gamma_opt", "LMI (6), common S, max gamma^-2 (Clarabel)", opt.gamma, "the same LMI solved by SCS (in the coordinates of the Clarabel solution)", second.gamma, GAMMA_RTOL)
+    ]
     K_yw, eig_yw, _ = solve_yw(plants, opt.gamma * YW_FACTOR, common=True, what="RC (Y, W) synthesis")
     checks.append(bound("designs.RC.gamma_opt.yw", "max eigenvalue of the (Y, W) LMIs at gamma_opt (1 + 1e-3)", eig_yw, "negative definite (feasible)", 0.0))
     for mode, plant in zip(MODES, plants):

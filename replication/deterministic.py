@@ -44,9 +44,14 @@ class HinfNorm(NamedTuple):
     stable: bool
 
 
-def _sigma_max(sys: control.StateSpace, w: float) -> float:
-    H = sys.C @ np.linalg.solve(1j * w * np.eye(sys.nstates) - sys.A, sys.B) + sys.D
-    return float(np.linalg.norm(H, 2))
+def _sigma_max(sys: control.StateSpace, w) -> np.ndarray | float:
+    """Largest singular value of ``H(jw)``, for one frequency or an array of them (rad/s)."""
+    ws = np.atleast_1d(np.asarray(w, dtype=float))
+    n = sys.nstates
+    M = 1j * ws[:, None, None] * np.eye(n) - sys.A
+    H = sys.C @ np.linalg.solve(M, np.broadcast_to(sys.B, (len(ws), *sys.B.shape))) + sys.D
+    s = np.linalg.svd(H, compute_uv=False)[:, 0]
+    return float(s[0]) if np.ndim(w) == 0 else s
 
 
 def frequency_sweep_norm(sys: control.StateSpace, wmin: float = 1e-5, wmax: float = 1e5, points: int = 4000) -> tuple[float, float]:
@@ -59,7 +64,7 @@ def frequency_sweep_norm(sys: control.StateSpace, wmin: float = 1e-5, wmax: floa
         rad/s.
     """
     grid = np.logspace(np.log10(wmin), np.log10(wmax), points)
-    values = np.array([_sigma_max(sys, w) for w in grid])
+    values = _sigma_max(sys, grid)
     k = int(np.argmax(values))
     best, wbest = float(values[k]), float(grid[k])
     dc = _sigma_max(sys, 0.0)

@@ -130,10 +130,14 @@ def _reason(results: dict, pid: str, rep: float, pub: float) -> str:
         )
     if kind == "K":
         design, mode, _ = rest
+        ours = np.array(results["designs"][design]["K"][mode], dtype=float)
+        theirs = np.array(published.PRINTED_GAINS[design][mode], dtype=float)
+        angle = np.degrees(np.arccos(np.clip(ours @ theirs / (np.linalg.norm(ours) * np.linalg.norm(theirs)), -1.0, 1.0)))
         return (
             f"Gains are not unique: this is the central gain at gamma_design = {results['backoff']:g} gamma_opt of this "
-            f"model, whose gamma_opt itself differs from the printed one; compare the performance of the printed gain "
-            f"in the audit rows (audit.hinf.{design}.{mode})."
+            f"model, whose gamma_opt itself differs from the printed one. As vectors, this gain and the printed one "
+            f"differ in direction by {angle:.1f} deg and in norm by a factor {np.linalg.norm(ours) / np.linalg.norm(theirs):.3g}; "
+            f"the performance of the printed gain is in the audit rows (audit.hinf.{design}.{mode})."
         )
     if kind == "hinf":
         design, mode = rest

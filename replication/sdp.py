@@ -25,23 +25,33 @@ from scipy.linalg import matrix_balance
 from .augmentation import AugmentedPlant
 from .errors import SolverFailure
 
-__all__ = ["MARGIN", "SOLVERS", "state_scaling", "scale_plant", "strictly_negative", "check_symmetric", "solve", "installed_solvers"]
+__all__ = ["MARGIN", "MARGIN_LADDER", "solve_with_margins", "SOLVERS", "state_scaling", "scale_plant", "strictly_negative", "check_symmetric", "solve", "installed_solvers"]
 
 MARGIN = 1e-8
 """Margin of the strict inequalities, relative to the (scaled, order-one) data."""
+
+MARGIN_LADDER = (1.0, 10.0, 0.1)
+"""Multiples of the margin tried in turn when a solve fails (recovery, not tuning:
+every result is re-checked in numpy whatever margin produced it)."""
 
 SOLVERS = ("CLARABEL", "SCS")
 """Solvers tried in order; the first one returning ``optimal`` is used."""
 
 _SOLVER_OPTIONS = {
-    "CLARABEL": {},
-    "SCS": {"eps_abs": 1e-9, "eps_rel": 1e-9, "max_iters": 200000},
+    # tried in order; the stronger static regularisation recovers the (rare) systems on which the
+    # default ends `optimal_inaccurate` (measured on random 3-state plants: 3 in 300)
+    "CLARABEL": ({}, {"static_regularization_constant": 1e-7}),
+    "SCS": ({"eps_abs": 1e-9, "eps_rel": 1e-9, "max_iters": 200000},),
 }
 
 
 def installed_solvers() -> tuple[str, ...]:
-    """The solvers of :data:`SOLVERS` that cvxpy can use here."""
-    return tuple(s for s in SOLVERS if s in cp.installed_solvers())
+    """The default solvers that cvxpy can use here: Clarabel.
+
+    SCS is the independent second solver of the RC check (asked for explicitly):
+    as a silent fallback at tight tolerance it costs seconds and rarely helps (measured).
+    """
+    return tuple(s for s in SOLVERS[:1] if s in cp.installed_solvers())
 
 
 def state_scaling(matrices) -> np.ndarray:
@@ -66,13 +76,13 @@ def state_scaling(matrices) -> np.ndarray:
 
 
 def scale_plant(plant: AugmentedPlant, T: np.ndarray) -> AugmentedPlant:
-    """The plant in scaled coordinates ``x = T x_s``: ``(T^-1 A T, T^-1 B, T^-1 G, L T, D)``."""
-    Ti = np.diag(1.0 / np.diag(T))
+    """The plant in coordinates ``x = T x_s``: ``(T^-1 A T, T^-1 B, T^-1 G, L T, D)``."""
+    Ti = np.linalg.inv(T)
     return AugmentedPlant(Ti @ plant.A @ T, Ti @ plant.B, Ti @ plant.G, plant.L @ T, plant.D)
 
 
-def strictly_negative(M: cp.Expression, margin: float = MARGIN) -> cp.Constraint:
-    """The constraint ``(M + M^T)/2 <= -margin I`` standing for ``M < 0``."""
+def strictly_negative(M: cp.Expression, margin=MARGIN) -> cp.Constraint:
+    """The constraint ``(M + M^T)/2 <= -margin I`` standing for ``M < 0`` (``margin`` a number or a cvxpy Parameter)."""
     return (M + M.T) / 2 << -margin * np.eye(M.shape[0])
 
 
@@ -106,16 +116,46 @@ def solve(problem: cp.Problem, what: str, solvers=None) -> str:
         if name not in cp.installed_solvers():
             outcomes.append(f"{name}: not installed")
             continue
-        try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                problem.solve(solver=name, **_SOLVER_OPTIONS.get(name, {}))
-        except cp.error.SolverError as exc:
-            outcomes.append(f"{name}: SolverError ({exc})")
-            continue
-        if problem.status == cp.OPTIMAL:
-            return name
-        outcomes.append(f"{name}: {problem.status}")
+        for options in _SOLVER_OPTIONS.get(name, ({},)):
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    problem.solve(solver=name, **options)
+            except cp.error.SolverError as exc:
+                outcomes.append(f"{name}{options or ''}: SolverError ({exc})")
+                continue
+            if problem.status == cp.OPTIMAL:
+                return name
+            outcomes.append(f"{name}{options or ''}: {problem.status}")
     if all(o.endswith(": infeasible") for o in outcomes):
         raise InfeasibleError(f"{what}: infeasible ({'; '.join(outcomes)})")
     raise SolverFailure(f"{what}: no solver returned optimal ({'; '.join(outcomes)})")
+
+
+def solve_with_margins(problem: cp.Problem, margin: cp.Parameter, base: float, what: str, solvers=None, ladder=MARGIN_LADDER, accept=None) -> tuple[str, float]:
+    """Solve ``problem`` whose strict-inequality margin is the parameter ``margin``.
+
+    Tries ``base * k`` for ``k`` in ``ladder`` (default :data:`MARGIN_LADDER`; the compiled problem is
+    reused); returns ``(solver, margin used)``. ``accept()``, if given, re-checks the
+    solution in numpy (a certificate); a solution it rejects counts as a failure.
+    Raises the last failure if every
+    margin fails, :class:`~replication.errors.InfeasibleError` only if every
+    attempt reported infeasibility.
+    """
+    from .errors import InfeasibleError
+
+    failures = []
+    for k in ladder:
+        margin.value = base * k
+        try:
+            solver = solve(problem, f"{what} (margin {base * k:.0e})", solvers)
+            if accept is None or accept():
+                return solver, base * k
+            failures.append(SolverFailure(f"{what} (margin {base * k:.0e}): {solver} returned optimal, but the certificate fails in numpy"))
+        except InfeasibleError as exc:
+            failures.append(exc)
+        except SolverFailure as exc:
+            failures.append(exc)
+    if all(isinstance(f, InfeasibleError) for f in failures):
+        raise failures[-1]
+    raise SolverFailure("; ".join(str(f) for f in failures))

@@ -72,9 +72,19 @@ def initial_state(params: Parameters) -> np.ndarray:
     return np.array([vw0, 0.0, 0.0, 0.0])
 
 
-def _step_map(A: np.ndarray, f: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
-    """Exact map over ``h`` of ``x' = A x + f`` (``f`` constant): ``x -> Phi x + gamma``."""
-    n = A.shape[0]
+def _mode_system(params: Parameters, f, o, K1, K2, s: float) -> tuple[np.ndarray, np.ndarray]:
+    """Closed-loop ``(A(s) + B K(s), G(s) w(s))`` at deployment fraction ``s`` (linear interpolation)."""
+    A = (1 - s) * f.A + s * o.A + f.B @ ((1 - s) * K1 + s * K2)
+    G = (1 - s) * f.G + s * o.G
+    return A, G @ exogenous_input(params, s)
+
+
+def _step_maps(A: np.ndarray, f: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
+    """Exact map over ``h`` of ``x' = A x + f`` (``f`` constant): ``x -> Phi x + gamma``.
+
+    (One ``expm`` per call: scipy's batched ``expm`` is slower here, measured.)
+    """
+    n = A.shape[-1]
     M = np.zeros((n + 1, n + 1))
     M[:n, :n] = A
     M[:n, n] = f
@@ -110,25 +120,24 @@ def simulate(params: Parameters, gains: dict, duration: float | None = None, t_e
     t = np.arange(nsteps + 1) * step
     x = np.empty((nsteps + 1, 4))
     x[0] = initial_state(params)
-    frozen = {}
+    # frozen phases: one exact map each; the deployment window: midpoint substep maps
+    maps = {s: _step_maps(*_mode_system(params, f, o, K1, K2, s), step) for s in (0.0, 1.0)}
+    s_mid = deployment_fraction(t[:-1] + step / 2, td, T)
+    k_window = np.flatnonzero((s_mid > 0.0) & (s_mid < 1.0))
+    h = step / WINDOW_SUBSTEPS
+    mids = (t[k_window][:, None] + (np.arange(WINDOW_SUBSTEPS) + 0.5) * h).ravel()
+    window = [_step_maps(*_mode_system(params, f, o, K1, K2, float(s)), h) for s in deployment_fraction(mids, td, T)]
+    first_window = {int(k): i * WINDOW_SUBSTEPS for i, k in enumerate(k_window)}
     for k in range(nsteps):
-        s = float(deployment_fraction(t[k] + step / 2, td, T))
-        if s in (0.0, 1.0):
-            if s not in frozen:
-                A = (o if s else f).A + (o if s else f).B @ (K2 if s else K1)
-                G = (o if s else f).G
-                frozen[s] = _step_map(A, G @ exogenous_input(params, s), step)
-            Phi, gam = frozen[s]
+        j0 = first_window.get(k)
+        if j0 is None:
+            Phi, gam = maps[1.0 if s_mid[k] >= 1.0 else 0.0]
             x[k + 1] = Phi @ x[k] + gam
-            continue
-        xk, h = x[k], step / WINDOW_SUBSTEPS
-        for j in range(WINDOW_SUBSTEPS):
-            s = float(deployment_fraction(t[k] + (j + 0.5) * h, td, T))
-            A = (1 - s) * f.A + s * o.A + f.B @ ((1 - s) * K1 + s * K2)
-            G = (1 - s) * f.G + s * o.G
-            Phi, gam = _step_map(A, G @ exogenous_input(params, s), h)
-            xk = Phi @ xk + gam
-        x[k + 1] = xk
+        else:
+            xk = x[k]
+            for Phi, gam in window[j0 : j0 + WINDOW_SUBSTEPS]:
+                xk = Phi @ xk + gam
+            x[k + 1] = xk
     s_all = deployment_fraction(t, td, T)
     U0 = (1 - s_all) * params.folded.U0 + s_all * params.open.U0
     return Response(t, x, np.degrees(x[:, 0] / U0), np.degrees(x[:, 2]))

@@ -26,7 +26,7 @@ def random_plant(seed: int, n: int = 3) -> AugmentedPlant:
     return AugmentedPlant(A, B, G, L, D)
 
 
-SETTINGS = settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+SETTINGS = settings(max_examples=25, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 
 
 @SETTINGS
