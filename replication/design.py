@@ -70,21 +70,7 @@ class Design(NamedTuple):
 
 
 def _gain_agreement(quantity, K_lmi, K_check, check_method) -> dict:
-    diff = float(np.linalg.norm(K_lmi - K_check) / np.linalg.norm(K_check))
-    entry = {
-        "quantity": quantity,
-        "kind": "agreement",
-        "method": "LMI (6) at gamma_design, maximal trace S, central gain of LMI (5)",
-        "value": [float(v) for v in np.ravel(K_lmi)],
-        "check_method": check_method,
-        "check_value": [float(v) for v in np.ravel(K_check)],
-        "agreement": diff,
-        "tolerance": GAIN_RTOL,
-        "passed": bool(diff <= GAIN_RTOL),
-    }
-    if not entry["passed"]:
-        raise VerificationError(f"{quantity}: LMI and Riccati central gains differ by {diff:.2e} (relative)")
-    return entry
+    return agreement(quantity, "LMI (6) at gamma_design, maximal trace S, central gain of LMI (5)", K_lmi, check_method, K_check, GAIN_RTOL)
 
 
 def design_sdh(params: Parameters) -> Design:

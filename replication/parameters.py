@@ -123,6 +123,11 @@ def _printed(id: str) -> float:
     return published.INPUTS[id].value
 
 
+def _printed_field(id: str):
+    """A dataclass field whose default is the printed input ``id``."""
+    return field(default_factory=lambda: _printed(id))
+
+
 def _default_plant(mode: str) -> ShortPeriod:
     return ShortPeriod(**published.TABLE1[mode])
 
@@ -176,17 +181,17 @@ class Parameters:
 
     folded: ShortPeriod = field(default_factory=lambda: _default_plant("folded"))
     open: ShortPeriod = field(default_factory=lambda: _default_plant("open"))
-    lx: float = field(default_factory=lambda: _printed("lx"))
-    tau: float = field(default_factory=lambda: _printed("tau"))
-    beta: float = field(default_factory=lambda: _printed("beta"))
-    rho: float = field(default_factory=lambda: _printed("rho"))
+    lx: float = _printed_field("lx")
+    tau: float = _printed_field("tau")
+    beta: float = _printed_field("beta")
+    rho: float = _printed_field("rho")
     Q: tuple = field(default_factory=_default_Q)
-    lift_step: float = field(default_factory=lambda: _printed("sim.lift_step"))
-    pitch_step: float = field(default_factory=lambda: _printed("sim.pitch_step"))
-    t_deploy: float = field(default_factory=lambda: _printed("sim.t_deploy"))
-    alpha0_deg: float = field(default_factory=lambda: _printed("sim.alpha0"))
-    g: float = field(default_factory=lambda: _printed("sim.g"))
-    duration: float = field(default_factory=lambda: _printed("sim.duration"))
+    lift_step: float = _printed_field("sim.lift_step")
+    pitch_step: float = _printed_field("sim.pitch_step")
+    t_deploy: float = _printed_field("sim.t_deploy")
+    alpha0_deg: float = _printed_field("sim.alpha0")
+    g: float = _printed_field("sim.g")
+    duration: float = _printed_field("sim.duration")
     durations: tuple = field(default_factory=_default_durations)
     plot_window: tuple = field(default_factory=lambda: (_printed("sim.plot_start"), _printed("sim.plot_end")))
     reading: Reading = field(default_factory=Reading)

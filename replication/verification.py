@@ -9,27 +9,30 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from .errors import VerificationError
 
 __all__ = ["agreement", "bound"]
 
 
-def agreement(quantity: str, method: str, value: float, check_method: str, check_value: float, tolerance: float) -> dict:
-    """Two methods must agree to ``tolerance`` (relative)."""
-    rel = abs(value - check_value) / max(abs(check_value), 1e-300)
+def agreement(quantity: str, method: str, value, check_method: str, check_value, tolerance: float) -> dict:
+    """Two methods must agree to ``tolerance``: ``|value - check| / |check|`` (2-norm for vectors)."""
+    a, b = np.ravel(np.asarray(value, dtype=float)), np.ravel(np.asarray(check_value, dtype=float))
+    rel = float(np.linalg.norm(a - b) / max(np.linalg.norm(b), 1e-300))
     entry = {
         "quantity": quantity,
         "kind": "agreement",
         "method": method,
-        "value": value,
+        "value": value if a.size == 1 and np.ndim(value) == 0 else a.tolist(),
         "check_method": check_method,
-        "check_value": check_value,
+        "check_value": check_value if b.size == 1 and np.ndim(check_value) == 0 else b.tolist(),
         "agreement": rel,
         "tolerance": tolerance,
         "passed": bool(rel <= tolerance),
     }
     if not entry["passed"]:
-        raise VerificationError(f"{quantity}: {method} gives {value:.8g}, {check_method} {check_value:.8g} (relative difference {rel:.2e} > {tolerance:.0e})")
+        raise VerificationError(f"{quantity}: {method} gives {np.array2string(a, precision=8)}, {check_method} {np.array2string(b, precision=8)} (relative difference {rel:.2e} > {tolerance:.0e})")
     return entry
 
 

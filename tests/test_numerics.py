@@ -93,3 +93,18 @@ def test_stochastic_level_of_a_single_mode_system_is_its_norm():
 
 def test_unstable_closed_loop_has_infinite_norm(plants):
     assert hinf_norm(closed_loop(plants[0], np.zeros(4))).value == float("inf")
+
+
+def test_missing_solver_is_one_clear_error(plants, monkeypatch):
+    import cvxpy as cp
+
+    from replication.errors import SolverFailure
+
+    monkeypatch.setattr(cp, "installed_solvers", lambda: ["ECOS"])
+    with pytest.raises(SolverFailure, match="none of the solvers CLARABEL, SCS is installed"):
+        solve_lmi6([plants[0]])
+
+
+def test_infeasible_gamma_names_the_parameter(plants):
+    with pytest.raises(InfeasibleError, match="^gamma: 15 is below the optimal level 21.38"):
+        solve_lmi6([plants[0]], gamma=15.0)
