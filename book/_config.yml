@@ -5,7 +5,7 @@
 
 title: "Stoica & Yaesh (2002), replicated"
 author: "Replication package authors"
-copyright: "2025"
+copyright: "2026"
 logo: ""
 
 # Only the files listed in _toc.yml are built.

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 from IPython.display import Markdown, Math
 
-MARK = {"reproduced": "✔ **reproduced**", "deviates": "✘ **deviates**"}
+MARK = {"reproduced": "✔\u00a0**reproduced**", "deviates": "✘\u00a0**deviates**"}
 """How a ledger status is shown in a Markdown table."""
 
 MARK_TEXT = {"reproduced": "✔ reproduced", "deviates": "✘ deviates"}
@@ -49,7 +49,7 @@ def pct(x, spec: str = ".1f") -> str:
     x = float(x)
     if math.isinf(x) or math.isnan(x):
         return fmt(x)
-    return format(100.0 * x, spec) + " %"
+    return format(100.0 * x, spec) + "\u00a0%"
 
 
 def _cell(v) -> str:
@@ -138,3 +138,21 @@ def per_build(name: str, fn, *args, **kwargs):
         pickle.dump(value, f)
     tmp.replace(path)
     return value
+
+
+def show_figure(fig, dpi: int = 110) -> None:
+    """Display a matplotlib figure as a PNG and close it.
+
+    Rendering explicitly does not depend on the notebook's matplotlib backend:
+    ``replication.figures`` selects the non-interactive Agg backend when it is
+    imported, which switches off the inline display of figures.
+    """
+    import io
+
+    import matplotlib.pyplot as plt
+    from IPython.display import Image, display
+
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=dpi, bbox_inches="tight")
+    plt.close(fig)
+    display(Image(data=buffer.getvalue(), format="png"))

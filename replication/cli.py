@@ -41,6 +41,9 @@ def _run(args) -> int:
         from .errors import ConfigError
 
         raise ConfigError(f"--out: {out} exists and is not a directory")
+    import matplotlib
+
+    matplotlib.use("Agg")  # files only; the figures module leaves the backend to its caller (notebooks)
     from . import figures, ledger
     from .pipeline import compute, jsonable
 

@@ -9,14 +9,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import matplotlib.pyplot as plt
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-
-from .markov import transition_probabilities  # noqa: E402
-from .parameters import Parameters  # noqa: E402
-from .simulation import simulate  # noqa: E402
+from .markov import transition_probabilities
+from .parameters import Parameters
+from .simulation import simulate
 
 __all__ = ["STYLES", "fig1a", "fig1b_1c", "save"]
 

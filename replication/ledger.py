@@ -20,7 +20,7 @@ import numpy as np
 from . import published
 from .parameters import MODES
 
-__all__ = ["FIELDS", "claim_measurements", "build_ledger", "load_declared", "check_ledger", "to_csv", "to_markdown", "summary"]
+__all__ = ["FIELDS", "GROUPS", "rel_error", "group", "verdict", "claim_measurements", "build_ledger", "load_declared", "check_ledger", "to_csv", "to_markdown", "summary"]
 
 INPUT_TOL = 1e-9
 """Inputs are compared at the precision of ``results.json`` (10 significant digits)."""
@@ -106,8 +106,36 @@ def _input_value(params: dict, pid: str):
     return params[pid]
 
 
-def _rel(a: float, b: float) -> float:
-    return abs(a - b) / abs(b) if b else abs(a - b)
+def rel_error(reproduced: float, published_value: float) -> float:
+    """``|reproduced - published| / |published|`` (absolute difference for a printed zero)."""
+    return abs(reproduced - published_value) / abs(published_value) if published_value else abs(reproduced - published_value)
+
+
+GROUPS = ("inputs", "results", "audits", "claims")
+"""The ledger's groups: printed inputs, printed results, audits of the printed gains, simulation claims."""
+
+
+def group(rid: str) -> str:
+    """The group of ledger row ``rid`` (one of :data:`GROUPS`)."""
+    if rid.startswith("audit."):
+        return "audits"
+    if rid.startswith("claim."):
+        return "claims"
+    return "inputs" if rid in published.INPUTS else "results"
+
+
+def verdict(rows: list[dict]) -> str:
+    """The replication's verdict in the ReScience C manner, from the printed results' rows.
+
+    ``"reproduced"`` if every printed result is reproduced, ``"not reproduced"`` if none is,
+    ``"partially reproduced"`` otherwise.
+    """
+    statuses = [r["status"] for r in rows if group(r["id"]) == "results"]
+    if all(s == "reproduced" for s in statuses):
+        return "reproduced"
+    if not any(s == "reproduced" for s in statuses):
+        return "not reproduced"
+    return "partially reproduced"
 
 
 def _fmt(x: float) -> str:
@@ -162,7 +190,7 @@ def _design_level(results, design, mode):
 
 def _row(pid, quantity, where, pub, rep, tol, reason_fn) -> dict:
     rep_f = _num(rep)
-    rel = _rel(rep_f, pub)
+    rel = rel_error(rep_f, pub)
     status = "reproduced" if rel <= tol else "deviates"
     return {
         "id": pid,
@@ -272,17 +300,7 @@ def to_markdown(rows: list[dict]) -> str:
 
 
 def summary(rows: list[dict]) -> dict:
-    """Counts of rows by group (inputs, results, audits, claims) and status."""
-
-    def group(rid):
-        if rid.startswith("audit."):
-            return "audit"
-        if rid.startswith("claim."):
-            return "claims"
-        if rid in published.INPUTS:
-            return "inputs"
-        return "results"
-
+    """Counts of rows by group (:data:`GROUPS`) and status."""
     out: dict = {}
     for r in rows:
         g = out.setdefault(group(r["id"]), {"reproduced": 0, "deviates": 0})

@@ -239,16 +239,12 @@ def solve_lmi6(
         control_weight(p)
     if coordinates is not None:
         return _solve_lmi6_in(plants, np.asarray(coordinates, dtype=float), Qa, common, gamma, margin, what, solvers)
-    T = state_scaling([p.A for p in plants])
-    try:
-        first = _first_pass(plants, T, Qa, common, gamma, margin, what, solvers)
-    except (SolverFailure, InfeasibleError):
-        if gamma is None:
-            raise
+    if gamma is not None:
         best = solve_lmi6(plants, Q=Q, common=common, margin=margin, what=what, solvers=solvers).gamma
         if gamma <= best:
-            raise InfeasibleError(f"gamma: {gamma:.6g} is below the optimal level {best:.6g} of {what}; LMI (6) is infeasible there") from None
-        raise
+            raise InfeasibleError(f"gamma: {gamma:.6g} is below the optimal level {best:.6g} of {what}; LMI (6) is infeasible there")
+    T = state_scaling([p.A for p in plants])
+    first = _first_pass(plants, T, Qa, common, gamma, margin, what, solvers)
     if gamma is not None:
         return first
     # The optimum once more, in coordinates where the first solution is the identity: the margin
