@@ -17,7 +17,7 @@ import numpy as np
 
 from .errors import ConfigError
 from .parameters import MODES, Parameters
-from .plant import short_period_matrices
+from .plant import plant_matrices
 
 __all__ = ["AugmentedPlant", "augmented_plant", "augmented_plants", "as_statespace", "control_weight", "STATES", "EXOGENOUS", "OUTPUTS"]
 
@@ -41,15 +41,25 @@ class AugmentedPlant(NamedTuple):
     """(2, 1) performance feedthrough of the control."""
 
 
-def augmented_plant(params: Parameters, mode: str) -> AugmentedPlant:
+def augmented_plant(params: Parameters, mode: str, full_exogenous: bool = False) -> AugmentedPlant:
     """The augmented plant ``(A, B, G, L, D)`` of Sec. II.C for ``mode``.
 
-    ``A = [[A_a, B_a, 0], [0, -1/tau, 0], [C_a, D_a, 0]]``,
+    As printed: ``A = [[A_a, B_a, 0], [0, -1/tau, 0], [C_a, D_a, 0]]``,
     ``B = [0, 0, 1/tau, 0]^T``, ``G = [[0, I_2], [0, 0], [-1, 0]]``,
-    ``L = [[0, 0, 0, beta], [0, 0, 0, 0]]``, ``D = [0, rho]^T``
-    (the Note prints ``-30`` and ``30`` for ``tau = 1/30 s``).
+    ``L = [[0, 0, 0, beta], [0, 0, 0, 0]]``, ``D = [0, rho]^T`` (the Note
+    prints ``-30`` and ``30`` for ``tau = 1/30 s``). The parameters' reading
+    then places the disturbance in ``a_z``, the command's unit, the units of
+    the states and of the elevon, and which inputs ``w`` holds (see
+    :class:`~replication.parameters.Reading`).
+
+    Parameters
+    ----------
+    full_exogenous : bool
+        Keep all three exogenous inputs whatever the reading (the simulation
+        always applies the command).
     """
-    m = short_period_matrices(params.mode(mode), params.lx, params.reading.ca_q)
+    r = params.reading
+    m = plant_matrices(params, mode)
     A = np.zeros((4, 4))
     A[:2, :2] = m.A_a
     A[:2, 2:3] = m.B_a
@@ -60,11 +70,33 @@ def augmented_plant(params: Parameters, mode: str) -> AugmentedPlant:
     B[2, 0] = 1.0 / params.tau
     G = np.zeros((4, 3))
     G[:2, 1:] = m.G_a
-    G[3, 0] = -1.0
+    G[3, 0] = -(params.g if r.command_unit == "g" else 1.0)
+    if r.disturbance_in_az in ("q_dot", "both"):
+        G[3, 2] = -params.lx_signed  # a_z = ... - l_x q-dot sees q_dist_dot
+    if r.disturbance_in_az == "both":
+        G[3, 1] = 1.0  # a_z = V_w-dot - U_0 q sees Vw_dist_dot
     L = np.zeros((2, 4))
     L[0, 3] = params.beta
     D = np.array([[0.0], [params.rho]])
+    # units and first state: x_new = S x with the exogenous inputs read in the new units
+    S = np.diag(
+        [
+            1.0 / params.mode(mode).U0 if r.first_state == "alpha" else 1.0,
+            DEG if r.pitch_rate_unit == "deg" else 1.0,
+            DEG if r.elevon_unit == "deg" else 1.0,
+            1.0,
+        ]
+    )
+    Si = np.diag(1.0 / np.diag(S))
+    u_scale = DEG if r.elevon_unit == "deg" else 1.0
+    A, B, L = S @ A @ Si, S @ B / u_scale, L @ Si
+    if r.exogenous == "Vw_dot, q_dot" and not full_exogenous:
+        G = G[:, 1:]
     return AugmentedPlant(A, B, G, L, D)
+
+
+DEG = 180.0 / np.pi
+"""Degrees per radian."""
 
 
 def augmented_plants(params: Parameters) -> tuple[AugmentedPlant, AugmentedPlant]:

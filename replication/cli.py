@@ -44,14 +44,25 @@ def _run(args) -> int:
     import matplotlib
 
     matplotlib.use("Agg")  # files only; the figures module leaves the backend to its caller (notebooks)
+    from concurrent.futures import ProcessPoolExecutor
+
     from . import figures, ledger
+    from .forensics import NOTE_READING, reading_spec
     from .pipeline import compute, jsonable
 
-    results, timings = compute(params, progress=lambda line: print(line, flush=True))
+    spec = reading_spec(NOTE_READING)
+    with ProcessPoolExecutor(max_workers=1) as pool:  # the second column, on the other core
+        second = pool.submit(_reading_results, spec.parameters(params))
+        results, timings = compute(params, progress=lambda line: print(line, flush=True))
+        reading_results, reading_time = second.result()
+    timings[f"second column: reading {NOTE_READING} (in parallel)"] = reading_time
+    print(f"[{len(timings):2d}] {'reading ' + NOTE_READING + ' (in parallel)':<34s} {reading_time:6.2f} s", flush=True)
     results = jsonable(results)
-    rows = ledger.build_ledger(results)
+    rows = ledger.add_reading_column(ledger.build_ledger(results), reading_results["ledger"], NOTE_READING)
     results["ledger"] = rows
     results["ledger_summary"] = ledger.summary(rows)
+    results["readings"] = {NOTE_READING: {"description": spec.description, "changes": spec.changes, **{k: v for k, v in reading_results.items() if k != "ledger"}}}
+    results["readings"][NOTE_READING]["ledger_summary"] = ledger.summary(rows, "reading_status")
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=".replicate-", dir=out.parent))
     try:
@@ -82,6 +93,45 @@ def _run(args) -> int:
     return 0
 
 
+def _forensics(args) -> int:
+    from .errors import ConfigError
+
+    if args.workers < 1:
+        raise ConfigError(f"--workers: must be at least 1, got {args.workers}")
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise ConfigError(f"--out: {out} exists and is not a directory")
+    import numpy as np
+
+    from .forensics import forensics
+    from .pipeline import jsonable
+
+    start = time.perf_counter()
+    with np.errstate(all="ignore"):
+        study = forensics(progress=lambda line: print(line, flush=True), workers=args.workers)
+    study = jsonable(study)
+    out.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=".forensics-", suffix=".json", dir=out)
+    with open(fd, "w") as fh:
+        fh.write(_dump(study))
+    Path(tmp).replace(out / "forensics.json")
+    print(f"wrote {out / 'forensics.json'} in {time.perf_counter() - start:.1f} s: {study['conclusion']['sentence']}")
+    return 0
+
+
+def _reading_results(params) -> tuple[dict, float]:
+    """Results and ledger rows under a reading (run in a worker process)."""
+    from . import ledger
+    from .pipeline import compute, jsonable
+
+    start = time.perf_counter()
+    results, _ = compute(params, progress=None, printed_gain_simulations=False)
+    results = jsonable(results)
+    keep = {k: results[k] for k in ("designs", "deterministic_hinf", "stochastic_level", "published_gains", "verification", "simulation")}
+    keep["ledger"] = ledger.build_ledger(results)
+    return keep, time.perf_counter() - start
+
+
 def _check(args) -> int:
     from . import ledger
     from .errors import ConfigError
@@ -98,12 +148,18 @@ def _check(args) -> int:
         raise ConfigError(f"{path}: no ledger in the results file")
     declared = ledger.load_declared()
     width = max(len(r["id"]) for r in rows)
+
+    def num(v):
+        return f"{v:.6g}" if isinstance(v, float) else str(v)
+
     for r in rows:
-        d = declared.get(r["id"], {}).get("status", "?")
-        mark = "ok  " if d == r["status"] else "FAIL"
-        rep = f"{r['reproduced']:.6g}" if isinstance(r["reproduced"], float) else str(r["reproduced"])
-        pub = f"{r['published']:.6g}" if isinstance(r["published"], float) else "(claim)"
-        print(f"{mark} {r['id']:<{width}s}  published {pub:>10s}  reproduced {rep:>12s}  {r['status']:<10s} (declared {d})")
+        d = declared.get(r["id"], {})
+        ok = d.get("status") == r["status"] and ("reading" not in r or d.get("reading", {}).get("status") == r["reading_status"])
+        pub = num(r["published"]) if isinstance(r["published"], float) else "(claim)"
+        line = f"{'ok  ' if ok else 'FAIL'} {r['id']:<{width}s}  published {pub:>10s}  as printed {num(r['reproduced']):>12s} {r['status']:<10s}"
+        if "reading" in r:
+            line += f"  {r['reading']} {num(r['reading_reproduced']):>12s} {r['reading_status']}"
+        print(line)
     problems = ledger.check_ledger(rows, declared)
     for p in problems:
         print(f"FAIL {p}", file=sys.stderr)
@@ -120,11 +176,14 @@ def main(argv=None) -> int:
     run.add_argument("--config", default=None, help="TOML file overriding the Note's parameters")
     check = sub.add_parser("check", help="print the ledger; exit 0 only if every row holds its declared status")
     check.add_argument("--results", default="figures/results.json", help="results file (default: figures/results.json)")
+    fx = sub.add_parser("forensics", help="run every reading of the Note and the free fit; write forensics.json")
+    fx.add_argument("--out", default="figures", help="output directory (default: figures)")
+    fx.add_argument("--workers", type=int, default=2, help="processes for the readings (default: 2)")
     args = parser.parse_args(argv)
     from .errors import ConfigError, InfeasibleError, SolverFailure, VerificationError
 
     try:
-        return _run(args) if args.command == "run" else _check(args)
+        return {"run": _run, "check": _check, "forensics": _forensics}[args.command](args)
     except ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

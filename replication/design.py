@@ -119,7 +119,7 @@ def design_rc(params: Parameters) -> Design:
 def design_mjc(params: Parameters) -> Design:
     """MJC: the Theorem, LMI (6) with the rate matrix ``Q`` (Secs. III and IV)."""
     plants = augmented_plants(params)
-    Q = params.Q_matrix
+    Q = params.Q_effective
     opt = solve_lmi6(plants, Q=Q, what="MJC LMI (6)")
     above = coupled_riccati(plants, Q, opt.gamma * (1 + GAMMA_RTOL))
     below = coupled_riccati(plants, Q, opt.gamma * (1 - GAMMA_RTOL))

@@ -20,12 +20,30 @@ import numpy as np
 from . import published
 from .parameters import MODES
 
-__all__ = ["FIELDS", "GROUPS", "rel_error", "group", "verdict", "claim_measurements", "build_ledger", "load_declared", "check_ledger", "to_csv", "to_markdown", "summary"]
+__all__ = [
+    "FIELDS",
+    "READING_FIELDS",
+    "GROUPS",
+    "add_reading_column",
+    "build_ledger",
+    "check_ledger",
+    "claim_measurements",
+    "group",
+    "load_declared",
+    "reading_verdict",
+    "rel_error",
+    "summary",
+    "to_csv",
+    "to_markdown",
+    "verdict",
+]
 
 INPUT_TOL = 1e-9
 """Inputs are compared at the precision of ``results.json`` (10 significant digits)."""
 
 FIELDS = ("id", "quantity", "where", "published", "reproduced", "rel_error", "tolerance", "status", "reason")
+READING_FIELDS = ("reading", "reading_reproduced", "reading_rel_error", "reading_status", "reading_reason")
+"""The second column: the same row under the reading that reproduces the Note (see :mod:`replication.forensics`)."""
 
 
 def _get(results: dict, dotted: str):
@@ -130,7 +148,15 @@ def verdict(rows: list[dict]) -> str:
     ``"reproduced"`` if every printed result is reproduced, ``"not reproduced"`` if none is,
     ``"partially reproduced"`` otherwise.
     """
-    statuses = [r["status"] for r in rows if group(r["id"]) == "results"]
+    return _verdict([r["status"] for r in rows if group(r["id"]) == "results"])
+
+
+def reading_verdict(rows: list[dict]) -> str:
+    """:func:`verdict` of the second column (the reading that reproduces the Note)."""
+    return _verdict([r["reading_status"] for r in rows if group(r["id"]) == "results"])
+
+
+def _verdict(statuses: list[str]) -> str:
     if all(s == "reproduced" for s in statuses):
         return "reproduced"
     if not any(s == "reproduced" for s in statuses):
@@ -245,6 +271,19 @@ def build_ledger(results: dict) -> list[dict]:
     return rows
 
 
+def add_reading_column(rows: list[dict], reading_rows: list[dict], reading: str) -> list[dict]:
+    """Rows with the second column: each row's reproduced value, error and status under ``reading``.
+
+    ``reading_rows`` is :func:`build_ledger` of the results computed under that reading.
+    """
+    by_id = {r["id"]: r for r in reading_rows}
+    out = []
+    for r in rows:
+        q = by_id[r["id"]]
+        out.append({**r, "reading": reading, "reading_reproduced": q["reproduced"], "reading_rel_error": q["rel_error"], "reading_status": q["status"], "reading_reason": q["reason"]})
+    return out
+
+
 def load_declared() -> dict:
     """The declared status (and, for ``deviates`` rows, the reference value) of every ledger row."""
     return json.loads(resources.files("replication").joinpath("data/declared.json").read_text())
@@ -265,19 +304,31 @@ def check_ledger(rows: list[dict], declared: dict | None = None) -> list[str]:
         if d is None:
             problems.append(f"{r['id']}: no declared status")
             continue
-        if r["status"] != d["status"]:
-            problems.append(f"{r['id']}: status {r['status']}, declared {d['status']}")
-        elif d["status"] == "deviates":
-            ref, rtol = d["reference"], d["rtol"]
-            if abs(r["reproduced"] - ref) > rtol * abs(ref):
-                problems.append(f"{r['id']}: reproduced {r['reproduced']:.8g} left its reference {ref:.8g} (rtol {rtol:g})")
+        problems += _check_status(r["id"], r["status"], r["reproduced"], d, "")
+        if "reading" in r:
+            dr = d.get("reading")
+            if dr is None:
+                problems.append(f"{r['id']}: no declared status under the reading {r['reading']}")
+            else:
+                problems += _check_status(r["id"], r["reading_status"], r["reading_reproduced"], dr, f" (reading {r['reading']})")
     return problems
+
+
+def _check_status(rid: str, status: str, value: float, declared: dict, where: str) -> list[str]:
+    if status != declared["status"]:
+        return [f"{rid}{where}: status {status}, declared {declared['status']}"]
+    if declared["status"] == "deviates":
+        ref, rtol = declared["reference"], declared["rtol"]
+        if abs(value - ref) > rtol * abs(ref):
+            return [f"{rid}{where}: reproduced {value:.8g} left its reference {ref:.8g} (rtol {rtol:g})"]
+    return []
 
 
 def to_csv(rows: list[dict]) -> str:
     """The ledger as CSV text (fixed float formatting)."""
     buf = io.StringIO()
-    writer = csv.DictWriter(buf, fieldnames=FIELDS, lineterminator="\n")
+    fieldnames = FIELDS + (READING_FIELDS if rows and "reading" in rows[0] else ())
+    writer = csv.DictWriter(buf, fieldnames=fieldnames, lineterminator="\n")
     writer.writeheader()
     for r in rows:
         writer.writerow({k: (f"{v:.10g}" if isinstance(v, float) else v) for k, v in r.items()})
@@ -293,16 +344,18 @@ def _cell(v) -> str:
 def to_markdown(rows: list[dict]) -> str:
     """The ledger as a Markdown table."""
     head = ("id", "where", "published", "reproduced", "rel_error", "tolerance", "status")
+    if rows and "reading" in rows[0]:
+        head += ("reading_reproduced", "reading_rel_error", "reading_status")
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
         lines.append("| " + " | ".join(_cell(r[k]) for k in head) + " |")
     return "\n".join(lines) + "\n"
 
 
-def summary(rows: list[dict]) -> dict:
-    """Counts of rows by group (:data:`GROUPS`) and status."""
+def summary(rows: list[dict], column: str = "status") -> dict:
+    """Counts of rows by group (:data:`GROUPS`) and status (``column="reading_status"``: the second column)."""
     out: dict = {}
     for r in rows:
         g = out.setdefault(group(r["id"]), {"reproduced": 0, "deviates": 0})
-        g[r["status"]] += 1
+        g[r[column]] += 1
     return out

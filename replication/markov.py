@@ -90,9 +90,11 @@ def mean_square_stability_matrix(A_modes, Q) -> np.ndarray:
     """Generator of the second moments of ``dx = A_theta x dt``.
 
     ``blkdiag(kron(I, A_i) + kron(A_i, I)) + kron(Q^T, I)``; the jump system
-    is mean-square stable iff this matrix is Hurwitz.
+    is mean-square stable iff this matrix is Hurwitz. ``Q`` is used as given
+    (the coupling readings of :attr:`Parameters.Q_effective` are not all rate
+    matrices); validate user input with :func:`validate_rate_matrix`.
     """
-    Qa = validate_rate_matrix(Q)
+    Qa = np.asarray(Q, dtype=float)
     n = A_modes[0].shape[0]
     blocks = [np.kron(np.eye(n), A) + np.kron(A, np.eye(n)) for A in A_modes]
     return block_diag(*blocks) + np.kron(Qa.T, np.eye(n * n))

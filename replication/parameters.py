@@ -25,6 +25,7 @@ from .markov import validate_rate_matrix
 
 __all__ = [
     "ConfigError",
+    "READING_CHOICES",
     "ShortPeriod",
     "Reading",
     "Parameters",
@@ -74,49 +75,101 @@ class ShortPeriod:
         return self.ZqU0 - self.Zq
 
 
-CA_Q_ENTRIES = ("Zq - lx*Mq",)
-INITIAL_VW = ("alpha0_rad", "U0_alpha0_rad")
-COMMAND_SIGNS = ("minus_1g", "plus_1g")
-COUPLINGS = ("sum_j q_ij X_j",)
+READING_CHOICES: dict[str, tuple[str, ...]] = {
+    "accelerometer": ("ahead", "behind", "cg"),
+    "ca_q": ("Zq - lx*Mq", "Zq", "-lx*Mq", "ZqU0", "ZqU0 - lx*Mq"),
+    "table1_swap": ("none", "Zde<->Mde", "Mw<->Mq", "Zq<->ZqU0"),
+    "elevon_unit": ("rad", "deg"),
+    "pitch_rate_unit": ("rad", "deg"),
+    "first_state": ("V_w", "alpha"),
+    "command_unit": ("ft/s^2", "g"),
+    "disturbance_in_az": ("none", "q_dot", "both"),
+    "exogenous": ("a_zc, Vw_dot, q_dot", "Vw_dot, q_dot"),
+    "coupling": ("sum_j q_ij X_j", "sum_j q_ij X_i", "no q_ii/2 shift", "modes swapped"),
+    "initial_vw": ("alpha0_rad", "U0_alpha0_rad"),
+    "command_sign": ("minus_1g", "plus_1g"),
+}
+"""Allowed values of every :class:`Reading` field; the first is the as-printed reading."""
 
 
 @dataclass(frozen=True)
 class Reading:
     """How the Note's ambiguous passages are read.
 
-    Every field's first allowed value is the as-printed reading.
+    Every field's first allowed value (:data:`READING_CHOICES`) is the
+    as-printed reading; the others are the alternatives the forensics study
+    runs through the whole engine.
 
     Attributes
     ----------
+    accelerometer : str
+        Where ``a_z`` is measured (Sec. II.B): ``"ahead"`` of the c.g. by
+        ``l_x`` as printed, ``"behind"`` it (``l_x -> -l_x``), or at the
+        ``"cg"`` (``l_x = 0``).
     ca_q : str
-        The q-entry of ``C_a`` (Sec. II.B): ``"Zq - lx*Mq"`` as printed.
-    initial_vw : str
-        The initial condition of ``V_w`` (Sec. IV.B): ``"alpha0_rad"``,
-        ``V_w0 = alpha_0 pi/180`` as printed (ft/s, numerically an angle in
-        rad), or ``"U0_alpha0_rad"``, ``V_w0 = U_0 alpha_0 pi/180`` (the
-        vertical speed that makes ``alpha = V_w/U_0 = alpha_0``).
-    command_sign : str
-        The 1-g command after deployment, printed "-1 g = 32.174 ft/s^2
-        (pitch up)": ``"minus_1g"`` gives ``a_zc = -32.174 ft/s^2`` (z axis
-        down, so pitch-up acceleration is negative), ``"plus_1g"`` gives
-        ``+32.174 ft/s^2``.
+        The q-entry of ``C_a``: ``"Zq - lx*Mq"`` as printed, or ``"Zq"``,
+        ``"-lx*Mq"``, ``"ZqU0"`` (``Z_q + U_0``), ``"ZqU0 - lx*Mq"``.
+    table1_swap : str
+        Two rows of Table 1 exchanged by the transcription: ``"none"``,
+        ``"Zde<->Mde"``, ``"Mw<->Mq"``, ``"Zq<->ZqU0"``.
+    elevon_unit : str
+        ``"rad"``; or ``"deg"``: elevon and command in degrees with Table 1's
+        ``Z_de, M_de`` per radian (the elevon columns scaled by pi/180, and
+        ``rho`` and the gains then per degree).
+    pitch_rate_unit : str
+        ``"rad"``; or ``"deg"``: ``q`` in deg/s (a similarity on the state,
+        the pitch disturbance then in deg/s^2).
+    first_state : str
+        ``"V_w"`` as printed; or ``"alpha"``: the first state is
+        ``alpha = V_w/U_0`` in rad (a similarity; the lift disturbance then
+        enters alpha-dot in rad/s^2).
+    command_unit : str
+        ``"ft/s^2"``; or ``"g"``: ``a_zc`` in g (``G[xi, a_zc] = -g``).
+    disturbance_in_az : str
+        ``"none"`` as printed; ``"q_dot"``: the measured ``a_z`` also sees
+        ``-l_x q_dist_dot`` (through ``-l_x q-dot``); ``"both"``: and
+        ``Vw_dist_dot``.
+    exogenous : str
+        ``"a_zc, Vw_dot, q_dot"`` as printed; ``"Vw_dot, q_dot"``: ``w``
+        without the command.
     coupling : str
-        The Markov coupling of mode i: ``"sum_j q_ij X_j"``, as LMI (6) is
-        printed (Eq. (4) prints ``X_i`` inside the sum, which would make the
-        sum vanish since the rows of ``Q`` sum to zero).
+        The Markov coupling in Eq. (4) and LMI (6): ``"sum_j q_ij X_j"``
+        (LMI (6) as printed); ``"sum_j q_ij X_i"`` (Eq. (4) as printed: the
+        sum vanishes, no coupling at all); ``"no q_ii/2 shift"``
+        (``q_ij X_j`` only); ``"modes swapped"`` (``Q`` with the modes
+        exchanged).
+    initial_vw : str
+        ``"alpha0_rad"``: ``V_w0 = alpha_0 pi/180`` as printed (numerically an
+        angle in rad), or ``"U0_alpha0_rad"``: ``V_w0 = U_0 alpha_0 pi/180``.
+    command_sign : str
+        The 1-g command, printed "-1 g = 32.174 ft/s^2 (pitch up)":
+        ``"minus_1g"`` gives ``a_zc = -32.174 ft/s^2`` (z axis down, so
+        pitch-up acceleration is negative), ``"plus_1g"`` ``+32.174``.
     """
 
-    ca_q: str = CA_Q_ENTRIES[0]
-    initial_vw: str = INITIAL_VW[0]
-    command_sign: str = COMMAND_SIGNS[0]
-    coupling: str = COUPLINGS[0]
+    accelerometer: str = "ahead"
+    ca_q: str = "Zq - lx*Mq"
+    table1_swap: str = "none"
+    elevon_unit: str = "rad"
+    pitch_rate_unit: str = "rad"
+    first_state: str = "V_w"
+    command_unit: str = "ft/s^2"
+    disturbance_in_az: str = "none"
+    exogenous: str = "a_zc, Vw_dot, q_dot"
+    coupling: str = "sum_j q_ij X_j"
+    initial_vw: str = "alpha0_rad"
+    command_sign: str = "minus_1g"
 
     def __post_init__(self) -> None:
-        allowed = {"ca_q": CA_Q_ENTRIES, "initial_vw": INITIAL_VW, "command_sign": COMMAND_SIGNS, "coupling": COUPLINGS}
-        for name, choices in allowed.items():
+        for name, choices in READING_CHOICES.items():
             value = getattr(self, name)
             if value not in choices:
                 raise ConfigError(f"reading.{name}: {value!r} is not one of {', '.join(map(repr, choices))}")
+
+    def changes(self) -> dict[str, str]:
+        """The fields that differ from the as-printed reading."""
+        default = Reading()
+        return {f.name: getattr(self, f.name) for f in fields(self) if getattr(self, f.name) != getattr(default, f.name)}
 
 
 def _printed(id: str) -> float:
@@ -212,10 +265,36 @@ class Parameters:
         object.__setattr__(self, "Q", tuple(tuple(float(v) for v in row) for row in validate_rate_matrix(self.Q)))
 
     def mode(self, mode: str) -> ShortPeriod:
-        """Return the Table 1 data of ``mode`` (``"folded"`` or ``"open"``)."""
+        """The Table 1 data of ``mode`` (``"folded"`` or ``"open"``), as the reading places its rows."""
         if mode not in MODES:
             raise ConfigError(f"mode: {mode!r} is not one of {MODES}")
-        return getattr(self, mode)
+        sp = getattr(self, mode)
+        if self.reading.table1_swap == "none":
+            return sp
+        a, b = self.reading.table1_swap.split("<->")
+        return replace(sp, **{a: getattr(sp, b), b: getattr(sp, a)})
+
+    @property
+    def lx_signed(self) -> float:
+        """``l_x`` as the accelerometer reading places it: ahead (+), behind (-), at the c.g. (0), ft."""
+        return {"ahead": self.lx, "behind": -self.lx, "cg": 0.0}[self.reading.accelerometer]
+
+    @property
+    def Q_effective(self) -> np.ndarray:
+        """The rate matrix as the coupling reading uses it in Eq. (4) and LMI (6), 1/s.
+
+        ``"sum_j q_ij X_j"``: ``Q``; ``"sum_j q_ij X_i"``: zero (the printed sum
+        vanishes); ``"no q_ii/2 shift"``: ``Q`` without its diagonal;
+        ``"modes swapped"``: ``Q`` with the two modes exchanged. Only the first
+        is a rate matrix; the others are readings of a typo, not models.
+        """
+        Q = self.Q_matrix
+        return {
+            "sum_j q_ij X_j": Q,
+            "sum_j q_ij X_i": np.zeros_like(Q),
+            "no q_ii/2 shift": Q - np.diag(np.diag(Q)),
+            "modes swapped": Q[::-1, ::-1].copy(),
+        }[self.reading.coupling]
 
     @property
     def Q_matrix(self) -> np.ndarray:

@@ -90,8 +90,11 @@ def _level(plants, gains: dict, Q, what: str, checks: list) -> float:
     return level.value
 
 
-def compute(params: Parameters, progress=print) -> tuple[dict, dict]:
+def compute(params: Parameters, progress=print, printed_gain_simulations: bool = True) -> tuple[dict, dict]:
     """Run every section of the Note on ``params``.
+
+    ``printed_gain_simulations=False`` skips the duration study of the Note's
+    printed gains (not needed for the ledger).
 
     Returns
     -------
@@ -124,12 +127,13 @@ def compute(params: Parameters, progress=print) -> tuple[dict, dict]:
         results["deterministic_hinf"] = {name: _norms(plants, gains[name], f"deterministic_hinf.{name}", checks) for name in DESIGNS}
         printed_hinf = {name: _norms(plants, printed[name], f"published_gains.deterministic_hinf.{name}", checks) for name in DESIGNS}
     with stage("stochastic comparison (IV.A)"):
-        Q = params.Q_matrix
+        Q = params.Q_effective
         results["stochastic_level"] = {name: _level(plants, gains[name], Q, f"stochastic_level.{name}", checks) for name in DESIGNS}
         printed_level = {name: _level(plants, printed[name], Q, f"published_gains.stochastic_level.{name}", checks) for name in DESIGNS}
     results["published_gains"] = {"K": printed, "deterministic_hinf": printed_hinf, "stochastic_level": printed_level}
     with stage("simulations (IV.B)"):
         results["simulation"] = {"durations": duration_study(params, gains), "nominal_duration": params.duration}
-        results["published_gains"]["simulation"] = {"durations": duration_study(params, printed)}
+        if printed_gain_simulations:
+            results["published_gains"]["simulation"] = {"durations": duration_study(params, printed)}
     results["verification"] = checks
     return results, stage.times

@@ -20,7 +20,7 @@ import numpy as np
 
 from .parameters import Parameters, ShortPeriod
 
-__all__ = ["ShortPeriodMatrices", "short_period_matrices", "short_period", "open_loop_poles"]
+__all__ = ["CA_Q", "ShortPeriodMatrices", "short_period_matrices", "plant_matrices", "short_period", "open_loop_poles"]
 
 
 class ShortPeriodMatrices(NamedTuple):
@@ -38,6 +38,16 @@ class ShortPeriodMatrices(NamedTuple):
     """(1, 1) elevon feedthrough to the normal acceleration."""
 
 
+CA_Q = {
+    "Zq - lx*Mq": lambda sp, lx: sp.Zq - lx * sp.Mq,
+    "Zq": lambda sp, lx: sp.Zq,
+    "-lx*Mq": lambda sp, lx: -lx * sp.Mq,
+    "ZqU0": lambda sp, lx: sp.ZqU0,
+    "ZqU0 - lx*Mq": lambda sp, lx: sp.ZqU0 - lx * sp.Mq,
+}
+"""Readings of the q-entry of ``C_a`` (Sec. II.B), the printed one first."""
+
+
 def short_period_matrices(sp: ShortPeriod, lx: float, ca_q: str = "Zq - lx*Mq") -> ShortPeriodMatrices:
     """The short-period matrices of Sec. II.B from one column of Table 1.
 
@@ -48,20 +58,25 @@ def short_period_matrices(sp: ShortPeriod, lx: float, ca_q: str = "Zq - lx*Mq") 
     lx : float
         Accelerometer location ahead of the centre of gravity, ft.
     ca_q : str
-        Reading of the q-entry of ``C_a`` (see :class:`~replication.parameters.Reading`).
+        Reading of the q-entry of ``C_a`` (a key of :data:`CA_Q`).
 
     Returns
     -------
     ShortPeriodMatrices
     """
-    if ca_q != "Zq - lx*Mq":
+    if ca_q not in CA_Q:
         raise ValueError(f"ca_q: unsupported reading {ca_q!r}")
     A_a = np.array([[sp.Zw, sp.ZqU0], [sp.Mw, sp.Mq]])
     B_a = np.array([[sp.Zde], [sp.Mde]])
     G_a = np.eye(2)
-    C_a = np.array([[sp.Zw - lx * sp.Mw, sp.Zq - lx * sp.Mq]])
+    C_a = np.array([[sp.Zw - lx * sp.Mw, CA_Q[ca_q](sp, lx)]])
     D_a = np.array([[sp.Zde - lx * sp.Mde]])
     return ShortPeriodMatrices(A_a, B_a, G_a, C_a, D_a)
+
+
+def plant_matrices(params: Parameters, mode: str) -> ShortPeriodMatrices:
+    """The Sec. II.B matrices of ``mode`` under the parameters' reading (Table 1 rows, ``l_x``, ``C_a``)."""
+    return short_period_matrices(params.mode(mode), params.lx_signed, params.reading.ca_q)
 
 
 def short_period(params: Parameters, mode: str) -> control.StateSpace:
@@ -70,7 +85,7 @@ def short_period(params: Parameters, mode: str) -> control.StateSpace:
     Inputs ``[delta_e, Vw_dist_dot, q_dist_dot]``, states ``[V_w, q]``,
     output ``a_z``.
     """
-    m = short_period_matrices(params.mode(mode), params.lx, params.reading.ca_q)
+    m = plant_matrices(params, mode)
     return control.ss(
         m.A_a,
         np.hstack([m.B_a, m.G_a]),
@@ -85,5 +100,5 @@ def short_period(params: Parameters, mode: str) -> control.StateSpace:
 
 def open_loop_poles(params: Parameters, mode: str) -> np.ndarray:
     """Poles of the short-period dynamics ``A_a`` of ``mode``, 1/s, sorted."""
-    m = short_period_matrices(params.mode(mode), params.lx, params.reading.ca_q)
+    m = plant_matrices(params, mode)
     return np.sort_complex(np.linalg.eigvals(m.A_a))

@@ -16,6 +16,7 @@ SDP of the package goes through this module, which
 
 from __future__ import annotations
 
+import os
 import warnings
 
 import cvxpy as cp
@@ -26,6 +27,9 @@ from .augmentation import AugmentedPlant
 from .errors import SolverFailure
 
 __all__ = ["MARGIN", "MARGIN_LADDER", "solve_with_margins", "SOLVERS", "state_scaling", "scale_plant", "strictly_negative", "check_symmetric", "solve", "installed_solvers"]
+
+# Clarabel's rare Rust panics are caught as solver failures (see solve); their backtraces are noise.
+os.environ["RUST_BACKTRACE"] = "0"
 
 MARGIN = 1e-8
 """Margin of the strict inequalities, relative to the (scaled, order-one) data."""
@@ -41,7 +45,7 @@ _SOLVER_OPTIONS = {
     # tried in order; the stronger static regularisation recovers the (rare) systems on which the
     # default ends `optimal_inaccurate` (measured on random 3-state plants: 3 in 300)
     "CLARABEL": ({}, {"static_regularization_constant": 1e-7}),
-    "SCS": ({"eps_abs": 1e-9, "eps_rel": 1e-9, "max_iters": 200000},),
+    "SCS": ({"eps_abs": 1e-9, "eps_rel": 1e-9, "max_iters": 60000},),
 }
 
 
@@ -123,6 +127,11 @@ def solve(problem: cp.Problem, what: str, solvers=None) -> str:
                     problem.solve(solver=name, **options)
             except cp.error.SolverError as exc:
                 outcomes.append(f"{name}{options or ''}: SolverError ({exc})")
+                continue
+            except BaseException as exc:  # Clarabel's Rust panics arrive as pyo3 PanicException (a BaseException)
+                if isinstance(exc, (KeyboardInterrupt, SystemExit)) or type(exc).__name__ != "PanicException":
+                    raise
+                outcomes.append(f"{name}{options or ''}: solver panic ({exc})")
                 continue
             if problem.status == cp.OPTIMAL:
                 return name

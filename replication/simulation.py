@@ -21,8 +21,8 @@ from typing import NamedTuple
 import numpy as np
 from scipy.linalg import expm
 
-from .augmentation import augmented_plants
-from .parameters import Parameters
+from .augmentation import DEG, augmented_plant
+from .parameters import MODES, Parameters
 
 __all__ = ["STEP", "Response", "deployment_fraction", "exogenous_input", "initial_state", "simulate", "metrics", "duration_study"]
 
@@ -66,9 +66,13 @@ def exogenous_input(params: Parameters, s: float) -> np.ndarray:
 
 
 def initial_state(params: Parameters) -> np.ndarray:
-    """``x_0 = [V_w0, 0, 0, 0]`` per the reading of ``V_w0`` (Sec. IV.B)."""
+    """``x_0 = [V_w0, 0, 0, 0]`` per the reading of ``V_w0`` (Sec. IV.B).
+
+    The printed ``V_w0 = alpha_0 pi/180`` goes to the first state whatever it is
+    (``V_w``, or ``alpha`` under that reading, where it is exactly ``alpha_0``).
+    """
     alpha0 = params.alpha0_deg * np.pi / 180.0
-    vw0 = alpha0 if params.reading.initial_vw == "alpha0_rad" else params.folded.U0 * alpha0
+    vw0 = alpha0 if params.reading.initial_vw == "alpha0_rad" else params.mode("folded").U0 * alpha0
     return np.array([vw0, 0.0, 0.0, 0.0])
 
 
@@ -113,7 +117,7 @@ def simulate(params: Parameters, gains: dict, duration: float | None = None, t_e
     for name, value in (("t_deploy", td), ("duration", T), ("t_end", t_end)):
         if abs(value / step - round(value / step)) > 1e-9:
             raise ValueError(f"{name}: {value} s is not a multiple of the step {step} s")
-    f, o = augmented_plants(params)
+    f, o = (augmented_plant(params, mode, full_exogenous=True) for mode in MODES)
     K1 = np.asarray(gains["folded"], dtype=float).reshape(1, -1)
     K2 = np.asarray(gains["open"], dtype=float).reshape(1, -1)
     nsteps = int(round(t_end / step))
@@ -139,8 +143,13 @@ def simulate(params: Parameters, gains: dict, duration: float | None = None, t_e
                 xk = Phi @ xk + gam
             x[k + 1] = xk
     s_all = deployment_fraction(t, td, T)
-    U0 = (1 - s_all) * params.folded.U0 + s_all * params.open.U0
-    return Response(t, x, np.degrees(x[:, 0] / U0), np.degrees(x[:, 2]))
+    r = params.reading
+    if r.first_state == "alpha":
+        alpha = x[:, 0] * DEG
+    else:
+        alpha = np.degrees(x[:, 0] / ((1 - s_all) * params.mode("folded").U0 + s_all * params.mode("open").U0))
+    elevon = x[:, 2] if r.elevon_unit == "deg" else np.degrees(x[:, 2])
+    return Response(t, x, alpha, elevon)
 
 
 def metrics(params: Parameters, response: Response) -> dict:

@@ -13,13 +13,24 @@ START, END = "<!-- ledger-summary:start -->", "<!-- ledger-summary:end -->"
 
 def block(results: dict) -> str:
     rows = {r["id"]: r for r in results["ledger"]}
-    lines = [START, "", "| quantity | published | reproduced | rel. error | status |", "|---|---|---|---|---|"]
-    for rid in ("gamma_opt.RC", "gamma_opt.SDH.folded", "gamma_opt.SDH.open", "gamma_opt.MJC", "level.RC", "level.SDH", "level.MJC"):
+    reading = next(iter(results["readings"]))
+    lines = [
+        START,
+        "",
+        f"| quantity | published | as printed | rel. error | status | reading `{reading}` | rel. error | status |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for rid in ("gamma_opt.RC", "gamma_opt.SDH.folded", "gamma_opt.SDH.open", "gamma_opt.MJC", "level.RC", "level.SDH", "level.MJC", "audit.hinf.SDH.folded", "audit.level.MJC"):
         r = rows[rid]
-        lines.append(f"| {r['quantity']} | {r['published']:.4g} | {r['reproduced']:.4g} | {r['rel_error']:.1%} | {r['status']} |")
+        lines.append(
+            f"| {r['quantity']} | {r['published']:.4g} | {r['reproduced']:.4g} | {r['rel_error']:.1%} | {r['status']} "
+            f"| {r['reading_reproduced']:.4g} | {r['reading_rel_error']:.1%} | {r['reading_status']} |"
+        )
     lines.append("")
-    counts = "; ".join(f"{g}: {v['reproduced']} reproduced, {v['deviates']} deviate" for g, v in sorted(results["ledger_summary"].items()))
-    lines += [f"Ledger rows by group: {counts}.", "", END]
+    for label, summary in (("as printed", results["ledger_summary"]), (f"reading `{reading}`", results["readings"][reading]["ledger_summary"])):
+        counts = "; ".join(f"{g}: {v['reproduced']} reproduced, {v['deviates']} deviate" for g, v in sorted(summary.items()))
+        lines.append(f"Ledger rows by group, {label}: {counts}.  ")
+    lines += ["", END]
     return "\n".join(lines)
 
 

@@ -1,0 +1,444 @@
+"""Discrepancy forensics: which reading of the Note produces its printed numbers?
+
+Read literally, the Note's data do not give its printed results. This module
+runs named *readings* of the Note (each a small set of changes to the
+as-printed model, :class:`~replication.parameters.Reading`) through the whole
+engine, and fits a few entries of the model freely to the printed numbers.
+Both are forensic experiments, reported as such: no reading becomes the model
+because it fits.
+
+The sharpest test of a reading needs no synthesis: the Note's *printed gains*
+evaluated on the reading's model must give the printed per-mode norms and
+stochastic levels. The optimal gammas of the three designs come next.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from . import published
+from .augmentation import AugmentedPlant, augmented_plants
+from .design import design_mjc, design_rc, design_sdh
+from .deterministic import closed_loop_norm
+from .errors import ConfigError, InfeasibleError, SolverFailure, VerificationError
+from .parameters import MODES, Parameters
+from .riccati import sdh_riccati_gamma
+from .simulation import metrics, simulate
+from .stochastic import stochastic_level
+from .theorem import solve_lmi6
+
+__all__ = ["NOTE_READING", "reading_spec", "ReadingSpec", "REGISTRY", "REPORTS", "evaluate_reading", "run_registry", "free_fit", "forensics", "conclusion", "source_digest", "load_or_compute"]
+
+REPORTS = {
+    "gamma": lambda g: g,
+    "gamma^2": lambda g: g * g,
+    "dB": lambda g: 20.0 * math.log10(g),
+}
+"""How a printed attenuation figure may have been reported."""
+
+
+@dataclass(frozen=True)
+class ReadingSpec:
+    """One named reading of the Note.
+
+    Attributes
+    ----------
+    id : str
+    description : str
+        What the reading changes and why the Note's text makes it plausible.
+    changes : dict
+        Fields of :class:`~replication.parameters.Reading` that differ from the as-printed reading.
+    report : str
+        How the printed attenuation figures are read (a key of :data:`REPORTS`).
+    """
+
+    id: str
+    description: str
+    changes: dict = field(default_factory=dict)
+    report: str = "gamma"
+
+    def parameters(self, base: Parameters) -> Parameters:
+        """``base`` with this reading applied."""
+        return replace(base, reading=replace(base.reading, **self.changes))
+
+
+def _spec(id, description, report="gamma", **changes):
+    return ReadingSpec(id, description, changes, report)
+
+
+REGISTRY: tuple[ReadingSpec, ...] = (
+    _spec("as_printed", "The Note read literally: Table 1 as transcribed, Secs. II.B-C as printed, LMI (6) as printed."),
+    _spec("lx_behind", "The accelerometer l_x behind the centre of gravity instead of ahead of it.", accelerometer="behind"),
+    _spec("lx_cg", "The accelerometer at the centre of gravity (l_x = 0).", accelerometer="cg"),
+    _spec("ca_q_Zq", "The q-entry of C_a is Z_q alone (no -l_x M_q).", ca_q="Zq"),
+    _spec("ca_q_lxMq", "The q-entry of C_a is -l_x M_q alone (no Z_q).", ca_q="-lx*Mq"),
+    _spec("ca_q_ZqU0", "The q-entry of C_a is Z_q + U_0 (the table's second row).", ca_q="ZqU0"),
+    _spec("ca_q_ZqU0_lxMq", "The q-entry of C_a is Z_q + U_0 - l_x M_q.", ca_q="ZqU0 - lx*Mq"),
+    _spec("swap_Zde_Mde", "Table 1 rows Z_de and M_de exchanged by the transcription.", table1_swap="Zde<->Mde"),
+    _spec("swap_Mw_Mq", "Table 1 rows M_w and M_q exchanged by the transcription.", table1_swap="Mw<->Mq"),
+    _spec("swap_Zq_ZqU0", "Table 1 rows Z_q and Z_q + U_0 exchanged by the transcription.", table1_swap="Zq<->ZqU0"),
+    _spec("elevon_deg", "Elevon and its command in degrees (gains per degree), Table 1 per radian.", elevon_unit="deg"),
+    _spec("pitch_rate_deg", "Pitch rate in deg/s (the pitch disturbance then in deg/s^2).", pitch_rate_unit="deg"),
+    _spec("angles_deg", "Elevon and pitch rate both in degrees.", elevon_unit="deg", pitch_rate_unit="deg"),
+    _spec(
+        "alpha_state",
+        "The first state is the angle of attack alpha = V_w/U_0 (rad), as V_w0 = alpha_0 pi/180 suggests; the lift disturbance then enters alpha-dot.",
+        first_state="alpha",
+    ),
+    _spec("alpha_state_deg", "alpha as the first state, with elevon and pitch rate in degrees.", first_state="alpha", elevon_unit="deg", pitch_rate_unit="deg"),
+    _spec("command_in_g", "The acceleration command a_zc in g.", command_unit="g"),
+    _spec("dist_in_az_q", "The pitch disturbance also enters the measured acceleration (through -l_x q-dot).", disturbance_in_az="q_dot"),
+    _spec("dist_in_az_both", "Both disturbances enter the measured acceleration.", disturbance_in_az="both"),
+    _spec("w_without_azc", "w holds only the two disturbances (the command is not an exogenous input of the H-infinity problem).", exogenous="Vw_dot, q_dot"),
+    _spec("coupling_Xi", "Eq. (4) as printed, sum_j q_ij X_i: the coupling vanishes.", coupling="sum_j q_ij X_i"),
+    _spec("coupling_no_shift", "The coupling q_ij X_j without the q_ii/2 shift of A~_i.", coupling="no q_ii/2 shift"),
+    _spec("coupling_modes_swapped", "The rate matrix with the modes exchanged.", coupling="modes swapped"),
+    _spec("report_gamma2", "The printed attenuation figures are gamma^2.", report="gamma^2"),
+    _spec("report_dB", "The printed attenuation figures are in dB.", report="dB"),
+)
+"""The readings tested, the as-printed one first."""
+
+NOTE_READING = "ca_q_Zq"
+"""The reading that reproduces the Note's printed gammas, norms and levels: the q-entry of
+``C_a`` is ``Z_q`` (no ``-l_x M_q``). Found by :func:`forensics` (its conclusion names it, and
+the free fit lands on it independently); ``tests/test_forensics.py`` holds that it still does.
+The ledger carries it as a second column; the model's default stays the as-printed reading."""
+
+
+def reading_spec(id: str) -> ReadingSpec:
+    """The registered reading ``id``."""
+    for spec in REGISTRY:
+        if spec.id == id:
+            return spec
+    raise ConfigError(f"reading: no registered reading {id!r}")
+
+
+_GAMMA_IDS = ("gamma_opt.RC", "gamma_opt.SDH.folded", "gamma_opt.SDH.open", "gamma_opt.MJC")
+_NORM_IDS = tuple(f"hinf.{d}.{m}" for d in ("RC", "SDH", "MJC") for m in MODES)
+_LEVEL_IDS = ("level.RC", "level.SDH", "level.MJC")
+TARGET_IDS = _GAMMA_IDS + _NORM_IDS + _LEVEL_IDS
+"""The printed numbers a reading is scored against."""
+
+
+def _safe(fn, *args):
+    """``(fn(*args), None)``, or ``(None, "Error: message")`` for the failures a reading may provoke."""
+    try:
+        return fn(*args), None
+    except (ConfigError, InfeasibleError, SolverFailure, VerificationError, ArithmeticError, np.linalg.LinAlgError, ValueError) as exc:
+        return None, f"{type(exc).__name__}: {exc}"
+
+
+def _printed_gain_figures(plants, Q) -> tuple[dict, dict]:
+    norms, levels = {}, {}
+    for name in ("RC", "SDH", "MJC"):
+        K = {m: np.array(published.PRINTED_GAINS[name][m]) for m in MODES}
+        norms[name] = {m: closed_loop_norm(p, K[m]).value for m, p in zip(MODES, plants)}
+        lev, err = _safe(stochastic_level, plants, [K[m] for m in MODES], Q)
+        levels[name] = lev.value if lev is not None else err
+    return norms, levels
+
+
+def evaluate_reading(spec: ReadingSpec, base: Parameters | None = None) -> dict:
+    """Run one reading through the engine: designs, norms, levels, simulations.
+
+    Returns ``{id, description, changes, report, results, errors, max_rel_error}``;
+    ``results`` has the names of ``results.json`` (``designs``,
+    ``deterministic_hinf``, ``stochastic_level``, ``published_gains``,
+    ``simulation``). ``errors`` holds the relative error against each printed
+    number of :data:`TARGET_IDS`: the gammas are this reading's optimal
+    levels (LMI (6), certified in numpy, in ``results["gamma_opt"]``), the
+    norms and levels those of the Note's *printed gains* on this reading's
+    model (no synthesis involved). A reading may make a design fail its
+    second-method checks; the failure is recorded, not hidden
+    (``design_failures``, ``gamma_opt_failures``).
+    """
+    params = spec.parameters(base or Parameters())
+    plants = augmented_plants(params)
+    Q = params.Q_effective
+    designs, failures = {}, {}
+    for name, fn in (("RC", design_rc), ("SDH", design_sdh), ("MJC", design_mjc)):
+        d, err = _safe(fn, params)
+        if d is None:
+            failures[name] = err
+        else:
+            designs[name] = d
+    norms_printed, levels_printed = _printed_gain_figures(plants, Q)
+    results = {
+        "designs": {n: {"gamma_opt": d.gamma_opt, "gamma_design": d.gamma_design, "K": {m: np.ravel(d.K[m]) for m in MODES}} for n, d in designs.items()},
+        "design_failures": failures,
+        "deterministic_hinf": {n: {m: closed_loop_norm(p, d.K[m]).value for m, p in zip(MODES, plants)} for n, d in designs.items()},
+        "stochastic_level": {},
+        "published_gains": {"deterministic_hinf": norms_printed, "stochastic_level": levels_printed},
+        "simulation": {},
+    }
+    for n, d in designs.items():
+        lev, err = _safe(stochastic_level, plants, [d.K[m] for m in MODES], Q)
+        results["stochastic_level"][n] = lev.value if lev is not None else err
+    for label, gains in (("designs", {n: d.K for n, d in designs.items()}), ("published_gains", published.PRINTED_GAINS)):
+        sims = {}
+        for n, g in gains.items():
+            response, err = _safe(simulate, params, g)
+            sims[n] = metrics(params, response) if response is not None else err
+        results["simulation"][label] = sims
+    report = REPORTS[spec.report]
+    # the optimal levels themselves: LMI (6), each certified in numpy by solve_lmi6, whether or not
+    # the full design (gains at the back-off, second methods) went through
+    optima, optimum_failures = {}, {}
+    for pid, args in (
+        ("gamma_opt.RC", (plants, None, True)),
+        ("gamma_opt.SDH.folded", ([plants[0]], None, False)),
+        ("gamma_opt.SDH.open", ([plants[1]], None, False)),
+        ("gamma_opt.MJC", (plants, Q, False)),
+    ):
+        sol, err = _safe(lambda a=args: solve_lmi6(a[0], Q=a[1], common=a[2]))
+        optima[pid] = sol.gamma if sol is not None else None
+        if err:
+            optimum_failures[pid] = err
+    results["gamma_opt"] = optima
+    results["gamma_opt_failures"] = optimum_failures
+    reproduced = dict(optima)
+    for d in ("RC", "SDH", "MJC"):
+        for m in MODES:
+            reproduced[f"hinf.{d}.{m}"] = norms_printed[d][m]
+        reproduced[f"level.{d}"] = levels_printed[d]
+    errors = {}
+    for pid in TARGET_IDS:
+        value = reproduced[pid]
+        if isinstance(value, (int, float)) and math.isfinite(value) and value > 0:
+            errors[pid] = abs(report(value) - published.RESULTS[pid].value) / published.RESULTS[pid].value
+        else:
+            errors[pid] = float("inf")
+    return {
+        "id": spec.id,
+        "description": spec.description,
+        "changes": {**spec.changes, **({"report": spec.report} if spec.report != "gamma" else {})},
+        "report": spec.report,
+        "results": results,
+        "errors": errors,
+        "max_rel_error": max(errors.values()),
+    }
+
+
+def run_registry(base: Parameters | None = None, registry=REGISTRY, progress=None, workers: int = 1) -> list[dict]:
+    """Every reading of ``registry`` through :func:`evaluate_reading`, in registry order.
+
+    ``workers > 1`` spreads the readings over processes; the results do not
+    depend on it.
+    """
+    start = time.perf_counter()
+
+    def report(k, spec, result):
+        if progress:
+            progress(f"[{k:2d}/{len(registry)}] {spec.id:<24s} max rel. error {result['max_rel_error']:8.3g}  ({time.perf_counter() - start:5.1f} s)")
+
+    if workers <= 1:
+        out = []
+        for k, spec in enumerate(registry, start=1):
+            out.append(evaluate_reading(spec, base))
+            report(k, spec, out[-1])
+        return out
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        futures = [pool.submit(evaluate_reading, spec, base) for spec in registry]
+        out = []
+        for k, (spec, fut) in enumerate(zip(registry, futures), start=1):
+            out.append(fut.result())
+            report(k, spec, out[-1])
+    return out
+
+
+FIT_PARAMETERS = tuple(f"{mode}.{name}" for mode in MODES for name in ("Ca_w", "Ca_q", "Da"))
+"""The entries of the model the free fit moves: ``C_a`` and ``D_a`` of each mode."""
+
+FIT_TARGETS = tuple(f"hinf.{d}.{m}" for d in ("RC", "SDH", "MJC") for m in MODES) + ("gamma_opt.SDH.folded", "gamma_opt.SDH.open")
+"""Printed numbers the fit is fitted to: the six per-mode norms of the printed gains and the two SDH optima."""
+
+PREDICTED = ("gamma_opt.RC", "gamma_opt.MJC", "level.RC", "level.SDH", "level.MJC")
+"""Printed numbers the fit does not see: predicted at the fitted point, the test of the fit."""
+
+ROUNDING = 0.005
+"""Relative uncertainty of a printed figure (three significant digits: half a unit of the last digit, about 0.3-0.5 %)."""
+
+
+def _plants_with_outputs(params: Parameters, theta: np.ndarray) -> list[AugmentedPlant]:
+    out = []
+    for i, p in enumerate(augmented_plants(params)):
+        A = p.A.copy()
+        A[3, 0], A[3, 1], A[3, 2] = theta[3 * i : 3 * i + 3]
+        out.append(p._replace(A=A))
+    return out
+
+
+def _fit_values(params: Parameters, theta: np.ndarray) -> dict:
+    plants = _plants_with_outputs(params, theta)
+    values = {}
+    for d in ("RC", "SDH", "MJC"):
+        for m, p in zip(MODES, plants):
+            values[f"hinf.{d}.{m}"] = closed_loop_norm(p, np.array(published.PRINTED_GAINS[d][m])).value
+    for m, p in zip(MODES, plants):
+        values[f"gamma_opt.SDH.{m}"] = sdh_riccati_gamma(p, rtol=1e-10)
+    return values
+
+
+def free_fit(base: Parameters | None = None) -> dict:
+    """Fit ``C_a`` and ``D_a`` of both modes to the printed norms and SDH optima.
+
+    Least squares on relative residuals, started at Table 1's values; then the
+    fitted model predicts the printed numbers it did not see
+    (:data:`PREDICTED`). Reports where the entries land relative to Table 1,
+    the residuals, the singular values of the scaled Jacobian (how well the
+    fit is determined) and one-sigma uncertainties for a printed-figure
+    rounding of :data:`ROUNDING`.
+    """
+    params = base or Parameters()
+    theta0 = np.array([v for p in augmented_plants(params) for v in p.A[3, :3]])
+    targets = np.array([published.RESULTS[t].value for t in FIT_TARGETS])
+
+    def residuals(theta):
+        values = _fit_values(params, theta)
+        res = []
+        for t, target in zip(FIT_TARGETS, targets):
+            v = values[t]
+            res.append((v - target) / target if math.isfinite(v) else 10.0)
+        return np.array(res)
+
+    scale = np.maximum(np.abs(theta0), 1e-3)
+    sol = least_squares(residuals, theta0, x_scale=scale, diff_step=1e-5, xtol=1e-10, ftol=1e-10, gtol=1e-10, max_nfev=400)
+    J = sol.jac * scale  # sensitivity to relative changes of the entries
+    sv = np.linalg.svd(J, compute_uv=False)
+    try:
+        cov = np.linalg.inv(J.T @ J) * ROUNDING**2
+        sigma_rel = np.sqrt(np.clip(np.diag(cov), 0.0, None))
+    except np.linalg.LinAlgError:
+        sigma_rel = np.full(len(theta0), float("inf"))
+    fitted_plants = _plants_with_outputs(params, sol.x)
+    Q = params.Q_effective
+    predicted = {}
+    for pid in PREDICTED:
+        if pid == "gamma_opt.RC":
+            v, err = _safe(lambda: solve_lmi6(fitted_plants, common=True).gamma)
+        elif pid == "gamma_opt.MJC":
+            v, err = _safe(lambda: solve_lmi6(fitted_plants, Q=Q).gamma)
+        else:
+            name = pid.split(".")[1]
+            K = [np.array(published.PRINTED_GAINS[name][m]) for m in MODES]
+            lev, err = _safe(stochastic_level, fitted_plants, K, Q)
+            v = lev.value if lev is not None else None
+        pub = published.RESULTS[pid].value
+        predicted[pid] = {
+            "published": pub,
+            "predicted": v if v is not None else err,
+            "rel_error": abs(v - pub) / pub if isinstance(v, float) and math.isfinite(v) else float("inf"),
+        }
+    values = _fit_values(params, sol.x)
+    return {
+        "parameters": {
+            name: {
+                "table1": float(t0),
+                "fitted": float(t),
+                "ratio": float(t / t0) if t0 else float("nan"),
+                "sigma_rel": float(s),
+            }
+            for name, t0, t, s in zip(FIT_PARAMETERS, theta0, sol.x, sigma_rel)
+        },
+        "targets": {t: {"published": float(p), "fitted": float(values[t]), "rel_error": abs(values[t] - p) / p} for t, p in zip(FIT_TARGETS, targets)},
+        "max_fit_rel_error": float(np.max(np.abs(sol.fun))),
+        "predicted": predicted,
+        "max_predicted_rel_error": max(v["rel_error"] for v in predicted.values()),
+        "jacobian_singular_values": [float(v) for v in sv],
+        "condition_number": float(sv[0] / sv[-1]) if sv[-1] > 0 else float("inf"),
+        "optimizer": {"status": int(sol.status), "message": str(sol.message), "evaluations": int(sol.nfev)},
+    }
+
+
+def conclusion(readings: list[dict], fit: dict, tolerance: float = published.GAMMA_TOL) -> dict:
+    """What the table and the fit say, computed from them.
+
+    Returns ``{reproducing, closest, closest_max_rel_error, closest_explains,
+    closest_fails, fit_explains, fit_predicts, sentence}``.
+    """
+    ok = [r["id"] for r in readings if r["max_rel_error"] <= tolerance]
+    closest = min(readings, key=lambda r: r["max_rel_error"])
+    explains = sorted(k for k, v in closest["errors"].items() if v <= tolerance)
+    fails = sorted(k for k, v in closest["errors"].items() if v > tolerance)
+    fit_explains = fit["max_fit_rel_error"] <= tolerance
+    fit_predicts = fit["max_predicted_rel_error"] <= tolerance
+    fit_text = (
+        f"The free fit of C_a and D_a {'matches' if fit_explains else 'does not match'} the figures it is fitted to "
+        f"(worst {fit['max_fit_rel_error']:.1%}) and {'predicts' if fit_predicts else 'does not predict'} the others "
+        f"(worst {fit['max_predicted_rel_error']:.1%})."
+    )
+    if ok:
+        sentence = (
+            f"The reading{'s' if len(ok) > 1 else ''} {', '.join(ok)} reproduce{'' if len(ok) > 1 else 's'} every printed "
+            f"gamma, norm and level within {tolerance:.0%} (worst {min(r['max_rel_error'] for r in readings):.2%}). {fit_text}"
+        )
+    else:
+        sentence = (
+            f"No reading tested reproduces the printed numbers within {tolerance:.0%}: the closest, {closest['id']}, "
+            f"is off by up to {closest['max_rel_error']:.1%} and matches {len(explains)} of {len(closest['errors'])} printed figures. {fit_text}"
+        )
+    return {
+        "reproducing": ok,
+        "closest": closest["id"],
+        "closest_max_rel_error": closest["max_rel_error"],
+        "closest_explains": explains,
+        "closest_fails": fails,
+        "fit_explains": fit_explains,
+        "fit_predicts": fit_predicts,
+        "sentence": sentence,
+    }
+
+
+def forensics(base: Parameters | None = None, progress=None, workers: int = 2) -> dict:
+    """The whole study: every reading, the free fit, the conclusion and the errata."""
+    from .errata import errata
+
+    readings = run_registry(base, progress=progress, workers=workers)
+    start = time.perf_counter()
+    fit = free_fit(base)
+    if progress:
+        progress(f"free fit of C_a, D_a: worst fitted error {fit['max_fit_rel_error']:.3g}, worst predicted {fit['max_predicted_rel_error']:.3g}  {time.perf_counter() - start:5.2f} s")
+    summary = conclusion(readings, fit)
+    return {
+        "readings": readings,
+        "fit": fit,
+        "conclusion": summary,
+        "errata": errata(readings, fit),
+        "tolerance": published.GAMMA_TOL,
+        "source_digest": source_digest(),
+    }
+
+
+def source_digest() -> str:
+    """SHA-256 of the package's Python sources: a ``forensics.json`` is current iff it records this digest."""
+    import hashlib
+    from pathlib import Path
+
+    h = hashlib.sha256()
+    for path in sorted(Path(__file__).resolve().parent.glob("*.py")):
+        h.update(path.name.encode())
+        h.update(path.read_bytes())
+    return h.hexdigest()
+
+
+def load_or_compute(path="figures/forensics.json", progress=None) -> dict:
+    """The forensics study from ``path`` if it is current (same source digest), else computed afresh."""
+    import json
+    from pathlib import Path
+
+    path = Path(path)
+    if path.is_file():
+        study = json.loads(path.read_text())
+        if study.get("source_digest") == source_digest():
+            return study
+    from .pipeline import jsonable
+
+    with np.errstate(all="ignore"):
+        return jsonable(forensics(progress=progress))
