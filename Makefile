@@ -5,7 +5,7 @@ PY     := $(VENV)/bin/python
 OUT    ?= figures
 STAMP  := $(VENV)/.installed
 
-.PHONY: env replicate results check book test lint browser-deps clean
+.PHONY: env replicate results forensics check book test lint browser-deps clean
 
 env: $(STAMP)
 
@@ -20,13 +20,19 @@ $(STAMP): requirements.lock pyproject.toml
 results: env
 	$(PY) -m replication run --out $(OUT)
 
+# The forensics study (~1 min): rerun whenever the package changes (tests check the digest).
+forensics: $(OUT)/forensics.json
+
+$(OUT)/forensics.json: $(STAMP) $(wildcard replication/*.py)
+	$(PY) -m replication forensics --out $(OUT)
+
 check: env
 	$(PY) -m replication check --results $(OUT)/results.json
 
 book: env
 	PYTHON=$(PY) bash book/tools/build.sh
 
-replicate: results check book
+replicate: results forensics check book
 	$(PY) tools/readme_summary.py $(OUT)/results.json
 	@echo "report: book/_build/html/index.html"
 

@@ -10,4 +10,5 @@ chapters:
   - file: 06_stochastic
   - file: 07_simulations
   - file: 08_ledger
+  - file: 10_forensics
   - file: 09_reproducibility

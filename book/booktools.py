@@ -13,6 +13,7 @@ import hashlib
 import math
 import os
 import pickle
+import re
 import shutil
 from pathlib import Path
 
@@ -50,6 +51,36 @@ def pct(x, spec: str = ".1f") -> str:
     if math.isinf(x) or math.isnan(x):
         return fmt(x)
     return format(100.0 * x, spec) + "\u00a0%"
+
+
+def pct_value(x) -> str:
+    """A relative error in percent, without the sign, with as many digits as it needs.
+
+    ``0.0039 -> "0.39"``, ``0.103 -> "10.3"``, ``1.16 -> "116"``; infinite or missing as ``"—"``.
+    """
+    if x is None or isinstance(x, str) and x in ("", "inf", "nan"):
+        return "—"
+    x = 100.0 * float(x)
+    if not math.isfinite(x):
+        return "—"
+    return format(x, ".2f" if x < 10 else ".1f" if x < 100 else ".0f")
+
+
+def md_escape(text) -> str:
+    """Plain text with Markdown's inline markup characters escaped (for generated prose).
+
+    ``|`` is left alone: :func:`md_table` escapes it in table cells.
+    """
+    return re.sub(r"([\\`*_\[\]<>$~])", r"\\\1", str(text))
+
+
+def short_error(message: str, attempts: int = 1) -> str:
+    """A failure message cut to its first ``attempts`` ``;``-separated attempts, with the count of the rest."""
+    parts = [p.strip() for p in str(message).split("; ")]
+    if len(parts) <= attempts:
+        return str(message)
+    rest = len(parts) - attempts
+    return "; ".join(parts[:attempts]) + f"; … ({rest} further attempt{'s' if rest > 1 else ''})"
 
 
 def _cell(v) -> str:

@@ -103,12 +103,13 @@ def _forensics(args) -> int:
         raise ConfigError(f"--out: {out} exists and is not a directory")
     import numpy as np
 
-    from .forensics import forensics
+    from .forensics import REGISTRY, forensics, reading_spec
     from .pipeline import jsonable
 
+    registry = REGISTRY if args.only is None else tuple(reading_spec(r.strip()) for r in args.only.split(","))
     start = time.perf_counter()
     with np.errstate(all="ignore"):
-        study = forensics(progress=lambda line: print(line, flush=True), workers=args.workers)
+        study = forensics(progress=lambda line: print(line, flush=True), workers=args.workers, registry=registry)
     study = jsonable(study)
     out.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=".forensics-", suffix=".json", dir=out)
@@ -179,6 +180,7 @@ def main(argv=None) -> int:
     fx = sub.add_parser("forensics", help="run every reading of the Note and the free fit; write forensics.json")
     fx.add_argument("--out", default="figures", help="output directory (default: figures)")
     fx.add_argument("--workers", type=int, default=2, help="processes for the readings (default: 2)")
+    fx.add_argument("--only", default=None, help="comma-separated reading ids (default: the whole registry)")
     args = parser.parse_args(argv)
     from .errors import ConfigError, InfeasibleError, SolverFailure, VerificationError
 

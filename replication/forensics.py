@@ -363,10 +363,11 @@ def conclusion(readings: list[dict], fit: dict, tolerance: float = published.GAM
     Returns ``{reproducing, closest, closest_max_rel_error, closest_explains,
     closest_fails, fit_explains, fit_predicts, sentence}``.
     """
-    ok = [r["id"] for r in readings if r["max_rel_error"] <= tolerance]
-    closest = min(readings, key=lambda r: r["max_rel_error"])
-    explains = sorted(k for k, v in closest["errors"].items() if v <= tolerance)
-    fails = sorted(k for k, v in closest["errors"].items() if v > tolerance)
+    # float(): results read back from JSON carry infinities as the string "inf"
+    ok = [r["id"] for r in readings if float(r["max_rel_error"]) <= tolerance]
+    closest = min(readings, key=lambda r: float(r["max_rel_error"]))
+    explains = sorted(k for k, v in closest["errors"].items() if float(v) <= tolerance)
+    fails = sorted(k for k, v in closest["errors"].items() if float(v) > tolerance)
     fit_explains = fit["max_fit_rel_error"] <= tolerance
     fit_predicts = fit["max_predicted_rel_error"] <= tolerance
     fit_text = (
@@ -377,17 +378,17 @@ def conclusion(readings: list[dict], fit: dict, tolerance: float = published.GAM
     if ok:
         sentence = (
             f"The reading{'s' if len(ok) > 1 else ''} {', '.join(ok)} reproduce{'' if len(ok) > 1 else 's'} every printed "
-            f"gamma, norm and level within {tolerance:.0%} (worst {min(r['max_rel_error'] for r in readings):.2%}). {fit_text}"
+            f"gamma, norm and level within {tolerance:.0%} (worst {min(float(r['max_rel_error']) for r in readings):.2%}). {fit_text}"
         )
     else:
         sentence = (
             f"No reading tested reproduces the printed numbers within {tolerance:.0%}: the closest, {closest['id']}, "
-            f"is off by up to {closest['max_rel_error']:.1%} and matches {len(explains)} of {len(closest['errors'])} printed figures. {fit_text}"
+            f"is off by up to {float(closest['max_rel_error']):.1%} and matches {len(explains)} of {len(closest['errors'])} printed figures. {fit_text}"
         )
     return {
         "reproducing": ok,
         "closest": closest["id"],
-        "closest_max_rel_error": closest["max_rel_error"],
+        "closest_max_rel_error": float(closest["max_rel_error"]),
         "closest_explains": explains,
         "closest_fails": fails,
         "fit_explains": fit_explains,
@@ -396,11 +397,15 @@ def conclusion(readings: list[dict], fit: dict, tolerance: float = published.GAM
     }
 
 
-def forensics(base: Parameters | None = None, progress=None, workers: int = 2) -> dict:
-    """The whole study: every reading, the free fit, the conclusion and the errata."""
+def forensics(base: Parameters | None = None, progress=None, workers: int = 2, registry=REGISTRY) -> dict:
+    """The whole study: every reading of ``registry``, the free fit, the conclusion and the errata.
+
+    The errata cite the readings ``as_printed``, ``ca_q_Zq``, ``coupling_Xi`` and
+    ``alpha_state``; with a smaller registry they are left out.
+    """
     from .errata import errata
 
-    readings = run_registry(base, progress=progress, workers=workers)
+    readings = run_registry(base, registry=registry, progress=progress, workers=workers)
     start = time.perf_counter()
     fit = free_fit(base)
     if progress:
@@ -410,7 +415,7 @@ def forensics(base: Parameters | None = None, progress=None, workers: int = 2) -
         "readings": readings,
         "fit": fit,
         "conclusion": summary,
-        "errata": errata(readings, fit),
+        "errata": errata(readings, fit) if {"as_printed", "ca_q_Zq", "coupling_Xi", "alpha_state"} <= {r["id"] for r in readings} else [],
         "tolerance": published.GAMMA_TOL,
         "source_digest": source_digest(),
     }

@@ -30,6 +30,9 @@ def block(results: dict) -> str:
     for label, summary in (("as printed", results["ledger_summary"]), (f"reading `{reading}`", results["readings"][reading]["ledger_summary"])):
         counts = "; ".join(f"{g}: {v['reproduced']} reproduced, {v['deviates']} deviate" for g, v in sorted(summary.items()))
         lines.append(f"Ledger rows by group, {label}: {counts}.  ")
+    forensics = ROOT / "figures" / "forensics.json"
+    if forensics.is_file():
+        lines += ["", f"Forensics (`figures/forensics.json`, the book's chapter *Discrepancies and errata*): {json.loads(forensics.read_text())['conclusion']['sentence']}"]
     lines += ["", END]
     return "\n".join(lines)
 

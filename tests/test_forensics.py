@@ -1,0 +1,119 @@
+"""Forensics (which reading of the Note gives its printed numbers) and errata."""
+
+import copy
+import json
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from replication import forensics, published
+from replication.augmentation import augmented_plants
+from replication.parameters import READING_CHOICES, Parameters, Reading
+
+ROOT = Path(__file__).resolve().parent.parent
+STUDY = json.loads((ROOT / "figures" / "forensics.json").read_text())
+
+
+@pytest.mark.parametrize("spec", forensics.REGISTRY, ids=lambda s: s.id)
+def test_every_reading_builds_a_valid_model(spec):
+    params = spec.parameters(Parameters())
+    plants = augmented_plants(params)
+    for p in plants:
+        assert p.A.shape == (4, 4) and p.B.shape == (4, 1) and p.L.shape == (2, 4) and p.D.shape == (2, 1)
+        assert p.G.shape[0] == 4 and p.G.shape[1] in (2, 3)
+        assert all(np.all(np.isfinite(m)) for m in p)
+    assert np.allclose(plants[0].B, plants[1].B) and np.allclose(plants[0].D, plants[1].D)
+    assert spec.report in forensics.REPORTS
+    assert set(spec.changes) <= set(READING_CHOICES)
+    assert params.reading.changes() == spec.changes
+
+
+def test_readings_cover_the_choices():
+    tested = {(k, v) for s in forensics.REGISTRY for k, v in s.changes.items()}
+    for name, choices in READING_CHOICES.items():
+        if name in ("initial_vw", "command_sign"):  # enter only the simulations, not the printed numbers
+            continue
+        for value in choices[1:]:
+            assert (name, value) in tested, f"reading {name} = {value} is not in the registry"
+
+
+def test_bad_reading_is_one_clear_error():
+    from replication.errors import ConfigError
+
+    with pytest.raises(ConfigError, match=re.escape("reading.ca_q: 'Zq+' is not one of")):
+        Reading(ca_q="Zq+")
+    with pytest.raises(ConfigError, match="^reading: no registered reading 'nope'"):
+        forensics.reading_spec("nope")
+
+
+def test_the_note_reading_reproduces_the_printed_numbers():
+    result = forensics.evaluate_reading(forensics.reading_spec(forensics.NOTE_READING))
+    assert result["max_rel_error"] <= published.GAMMA_TOL
+    assert set(result["errors"]) == set(forensics.TARGET_IDS)
+    committed = next(r for r in STUDY["readings"] if r["id"] == forensics.NOTE_READING)
+    for pid, err in result["errors"].items():  # deterministic, and the committed study is this one
+        assert err == pytest.approx(committed["errors"][pid], rel=1e-4, abs=1e-7)
+
+
+def test_as_printed_does_not():
+    row = next(r for r in STUDY["readings"] if r["id"] == "as_printed")
+    assert row["max_rel_error"] > 0.5
+    assert row["errors"]["gamma_opt.SDH.folded"] == pytest.approx(abs(21.3843 - 18.1) / 18.1, rel=1e-3)
+
+
+def test_committed_study_is_current_and_names_the_note_reading():
+    assert STUDY["source_digest"] == forensics.source_digest(), "figures/forensics.json is stale: run `make forensics`"
+    assert [r["id"] for r in STUDY["readings"]] == [s.id for s in forensics.REGISTRY]
+    assert STUDY["conclusion"]["reproducing"] == [forensics.NOTE_READING]
+    fit = STUDY["fit"]
+    assert fit["max_fit_rel_error"] <= published.GAMMA_TOL and fit["max_predicted_rel_error"] <= published.GAMMA_TOL
+    for mode in ("folded", "open"):  # the fit points at Z_q alone, independently of the registry
+        fitted, printed = fit["parameters"][f"{mode}.Ca_q"]["fitted"], fit["parameters"][f"{mode}.Ca_q"]["table1"]
+        zq = published.TABLE1[mode]["Zq"]
+        assert abs(fitted - zq) < abs(fitted - printed)
+
+
+def test_conclusion_follows_the_table():
+    readings, fit = copy.deepcopy(STUDY["readings"]), copy.deepcopy(STUDY["fit"])
+    base = forensics.conclusion(readings, fit)
+    assert base["reproducing"] == [forensics.NOTE_READING] and "reproduces every printed" in base["sentence"]
+    target = next(r for r in readings if r["id"] == forensics.NOTE_READING)
+    target["errors"]["level.SDH"] = 0.05  # above the tolerance, below every other reading
+    target["max_rel_error"] = max(target["errors"].values())
+    changed = forensics.conclusion(readings, fit)
+    assert changed["reproducing"] == [] and changed["closest"] == forensics.NOTE_READING
+    assert changed["closest_fails"] == ["level.SDH"] and "No reading tested reproduces" in changed["sentence"]
+    fit["max_predicted_rel_error"] = 0.5
+    assert "does not predict" in forensics.conclusion(readings, fit)["sentence"]
+
+
+def test_errata_carry_computed_evidence():
+    ids = [e["id"] for e in STUDY["errata"]]
+    assert {"ca_q", "eq4_coupling", "matrices_list", "vw0_units", "g_sign", "table1_units"} <= set(ids)
+    for e in STUDY["errata"]:
+        assert all(e[k] for k in ("where", "printed", "finding", "evidence", "reading", "why"))
+    ca_q = next(e for e in STUDY["errata"] if e["id"] == "ca_q")
+    assert f"{STUDY['fit']['parameters']['folded.Ca_q']['fitted']:.4g}" in ca_q["evidence"]
+
+
+@pytest.mark.slow
+def test_forensics_cli_writes_a_sorted_deterministic_file(tmp_path):
+    args = [sys.executable, "-m", "replication", "forensics", "--only", "as_printed,ca_q_Zq", "--out"]
+    a = subprocess.run([*args, str(tmp_path / "a")], capture_output=True, text=True)
+    assert a.returncode == 0, a.stderr
+    b = subprocess.run([*args, str(tmp_path / "b"), "--workers", "1"], capture_output=True, text=True)
+    assert b.returncode == 0, b.stderr
+    text = (tmp_path / "a" / "forensics.json").read_text()
+    assert text == (tmp_path / "b" / "forensics.json").read_text()
+    study = json.loads(text)
+    assert [r["id"] for r in study["readings"]] == ["as_printed", "ca_q_Zq"]
+    for r in study["readings"]:
+        assert set(r) >= {"id", "description", "changes", "results", "max_rel_error"}
+        assert set(r["results"]) >= {"designs", "deterministic_hinf", "stochastic_level", "published_gains"}
+    assert study["conclusion"]["reproducing"] == ["ca_q_Zq"]
+    bad = subprocess.run([*args[:5], "nope", "--out", str(tmp_path / "c")], capture_output=True, text=True)
+    assert bad.returncode == 2 and "no registered reading 'nope'" in bad.stderr and not (tmp_path / "c").exists()
