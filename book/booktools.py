@@ -26,6 +26,11 @@ MARK = {"reproduced": "✔\u00a0**reproduced**", "deviates": "✘\u00a0**deviate
 MARK_TEXT = {"reproduced": "✔ reproduced", "deviates": "✘ deviates"}
 """How a ledger status is shown as plain text (glued into prose)."""
 
+MARK_SHORT = {"reproduced": "✔", "deviates": "✘"}
+"""A ledger status as its mark alone (wide tables, with :data:`MARK_LEGEND` beside them)."""
+
+MARK_LEGEND = "✔ reproduced, ✘ deviates"
+
 
 def fmt(x, spec: str = ".4g") -> str:
     """Format a number (or pass a string through); infinities as the symbol."""

@@ -126,7 +126,7 @@ def _reading_results(params) -> tuple[dict, float]:
     from .pipeline import compute, jsonable
 
     start = time.perf_counter()
-    results, _ = compute(params, progress=None, printed_gain_simulations=False)
+    results, _ = compute(params, progress=None)
     results = jsonable(results)
     keep = {k: results[k] for k in ("designs", "deterministic_hinf", "stochastic_level", "published_gains", "verification", "simulation")}
     keep["ledger"] = ledger.build_ledger(results)

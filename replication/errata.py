@@ -93,7 +93,8 @@ def errata(readings: list[dict], fit: dict, base: Parameters | None = None) -> l
             "finding": "V_w is a speed (ft/s); alpha_0 pi/180 is an angle in rad. Read literally, the initial angle of attack alpha = V_w/U_0 is a tiny fraction of 2 deg.",
             "evidence": (
                 f"As printed, alpha(0) = V_w0/U_0 = {alpha_initial_deg:.3g} deg. The alternative that the first state was alpha itself "
-                f"(reading alpha_state) does not reproduce the printed numbers (worst error {alpha_state['max_rel_error']:.3g})."
+                f"(reading alpha_state) reproduces only {sum(float(v) <= published.GAMMA_TOL for v in alpha_state['errors'].values())} "
+                f"of the {len(alpha_state['errors'])} printed figures."
             ),
             "reading": "As printed (V_w0 = alpha_0 pi/180 ft/s); V_w0 = U_0 alpha_0 pi/180 is available as the reading initial_vw = U0_alpha0_rad.",
             "why": "The initial condition does not enter any printed number (gammas, norms, levels); the deployment transient of Figs. 1b-1c starts from trim either way.",

@@ -292,9 +292,10 @@ def free_fit(base: Parameters | None = None) -> dict:
     Least squares on relative residuals, started at Table 1's values; then the
     fitted model predicts the printed numbers it did not see
     (:data:`PREDICTED`). Reports where the entries land relative to Table 1,
-    the residuals, the singular values of the scaled Jacobian (how well the
-    fit is determined) and one-sigma uncertainties for a printed-figure
-    rounding of :data:`ROUNDING`.
+    the residuals, the singular values of the Jacobian scaled by ``scale``
+    (``max(|Table 1 value|, 1e-3)`` per entry: how well the fit is
+    determined) and the absolute one-sigma uncertainty ``sigma`` of each
+    entry for a printed-figure rounding of :data:`ROUNDING` (first order).
     """
     params = base or Parameters()
     theta0 = np.array([v for p in augmented_plants(params) for v in p.A[3, :3]])
@@ -343,9 +344,10 @@ def free_fit(base: Parameters | None = None) -> dict:
                 "table1": float(t0),
                 "fitted": float(t),
                 "ratio": float(t / t0) if t0 else float("nan"),
-                "sigma_rel": float(s),
+                "sigma": float(s * sc),
+                "scale": float(sc),
             }
-            for name, t0, t, s in zip(FIT_PARAMETERS, theta0, sol.x, sigma_rel)
+            for name, t0, t, s, sc in zip(FIT_PARAMETERS, theta0, sol.x, sigma_rel, scale)
         },
         "targets": {t: {"published": float(p), "fitted": float(values[t]), "rel_error": abs(values[t] - p) / p} for t, p in zip(FIT_TARGETS, targets)},
         "max_fit_rel_error": float(np.max(np.abs(sol.fun))),
@@ -421,29 +423,56 @@ def forensics(base: Parameters | None = None, progress=None, workers: int = 2, r
     }
 
 
+STUDY_MODULES = (
+    "augmentation",
+    "deterministic",
+    "design",
+    "errata",
+    "errors",
+    "forensics",
+    "markov",
+    "parameters",
+    "pipeline",
+    "plant",
+    "published",
+    "riccati",
+    "sdp",
+    "simulation",
+    "stochastic",
+    "theorem",
+    "verification",
+)
+"""The modules the forensics study depends on (the source digest covers exactly these)."""
+
+
 def source_digest() -> str:
-    """SHA-256 of the package's Python sources: a ``forensics.json`` is current iff it records this digest."""
+    """SHA-256 of the sources of :data:`STUDY_MODULES`: a ``forensics.json`` is current iff it records this digest."""
     import hashlib
     from pathlib import Path
 
     h = hashlib.sha256()
-    for path in sorted(Path(__file__).resolve().parent.glob("*.py")):
-        h.update(path.name.encode())
-        h.update(path.read_bytes())
+    here = Path(__file__).resolve().parent
+    for name in STUDY_MODULES:
+        h.update(name.encode())
+        h.update((here / f"{name}.py").read_bytes())
     return h.hexdigest()
 
 
 def load_or_compute(path="figures/forensics.json", progress=None) -> dict:
-    """The forensics study from ``path`` if it is current (same source digest), else computed afresh."""
+    """The forensics study from ``path`` if it is current, else computed afresh (about a minute).
+
+    Current: it records this package's :func:`source_digest` and holds the whole
+    registry. The returned study carries ``"loaded": True`` or ``False``.
+    """
     import json
     from pathlib import Path
 
     path = Path(path)
     if path.is_file():
         study = json.loads(path.read_text())
-        if study.get("source_digest") == source_digest():
-            return study
+        if study.get("source_digest") == source_digest() and [r["id"] for r in study.get("readings", [])] == [s.id for s in REGISTRY]:
+            return {**study, "loaded": True}
     from .pipeline import jsonable
 
     with np.errstate(all="ignore"):
-        return jsonable(forensics(progress=progress))
+        return {**jsonable(forensics(progress=progress)), "loaded": False}

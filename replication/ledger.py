@@ -57,9 +57,15 @@ def _num(x) -> float:
     return float("inf") if x == "inf" else float(x)
 
 
-def claim_measurements(results: dict) -> dict:
-    """The figure behind each simulation claim of Sec. IV.B (see :data:`replication.published.CLAIMS`)."""
-    study = results["simulation"]["durations"]
+def claim_measurements(results: dict, gains: str = "designs") -> dict:
+    """The figure behind each simulation claim of Sec. IV.B (see :data:`replication.published.CLAIMS`).
+
+    ``gains="designs"``: this replication's designs; ``"published_gains"``: the
+    Note's printed gains (the ``audit.claim.*`` rows). Also returns, under
+    ``"peak_effort"``, MJC's peak elevon angle over the smaller of RC's and
+    SDH's at the nominal duration (a second measure of effort, for the reason).
+    """
+    study = (results["simulation"] if gains == "designs" else results["published_gains"]["simulation"])["durations"]
     nominal = f"{results['simulation']['nominal_duration']:g}"
     durations = sorted(study["MJC"], key=float)
 
@@ -71,12 +77,39 @@ def claim_measurements(results: dict) -> dict:
     short = [T for T in durations if float(T) <= 0.15 + 1e-9]
     long = [T for T in durations if float(T) >= 0.2 - 1e-9]
     sdh_over_mjc = {T: energy("SDH", T) / energy("MJC", T) for T in durations}
+    peak = {d: study[d][nominal]["elevon_peak_deg"] for d in ("RC", "SDH", "MJC")}
     return {
         "claim.alpha_similar": max(alpha) / min(alpha),
         "claim.mjc_less_effort": effort[nominal],
         "claim.mjc_advantage_short": max(effort[T] for T in short),
         "claim.mjc_advantage_diminishes": float(np.mean([sdh_over_mjc[T] for T in long]) / np.mean([sdh_over_mjc[T] for T in short])),
+        "peak_effort": peak["MJC"] / min(peak["RC"], peak["SDH"]),
     }
+
+
+def _claim_rows(results: dict, gains: str) -> list[dict]:
+    measured = claim_measurements(results, gains)
+    prefix = "" if gains == "designs" else "audit."
+    whose = "this replication's designs" if gains == "designs" else "the Note's printed gains"
+    rows = []
+    for c in published.CLAIMS.values():
+        value = measured[c.id]
+        holds = value <= c.threshold if c.id != "claim.mjc_advantage_diminishes" else value < c.threshold
+        extra = f" MJC's peak elevon angle is {measured['peak_effort']:.3g} of the smaller of RC's and SDH's." if c.id == "claim.mjc_less_effort" else ""
+        rows.append(
+            {
+                "id": prefix + c.id,
+                "quantity": c.quantity + ("" if gains == "designs" else ", with the Note's printed gains"),
+                "where": c.where,
+                "published": f"test: {c.test}",
+                "reproduced": value,
+                "rel_error": "",
+                "tolerance": c.threshold,
+                "status": "reproduced" if holds else "deviates",
+                "reason": "" if holds else f"Measured {value:.3g} with {whose} against the threshold {c.threshold:g} ({c.test}).{extra}",
+            }
+        )
+    return rows
 
 
 def _reproduced(results: dict, pid: str):
@@ -135,10 +168,10 @@ GROUPS = ("inputs", "results", "audits", "claims")
 
 def group(rid: str) -> str:
     """The group of ledger row ``rid`` (one of :data:`GROUPS`)."""
+    if rid.startswith("claim.") or rid.startswith("audit.claim."):
+        return "claims"
     if rid.startswith("audit."):
         return "audits"
-    if rid.startswith("claim."):
-        return "claims"
     return "inputs" if rid in published.INPUTS else "results"
 
 
@@ -251,23 +284,9 @@ def build_ledger(results: dict) -> list[dict]:
             continue
         aid = f"audit.{p.id}"
         rows.append(_row(aid, f"{p.quantity}, of the Note's printed gains", p.where, p.value, rep, p.tolerance, lambda aid=aid: _reason(results, aid, 0, 0)))
-    measured = claim_measurements(results)
-    for c in published.CLAIMS.values():
-        value = measured[c.id]
-        holds = value <= c.threshold if c.id != "claim.mjc_advantage_diminishes" else value < c.threshold
-        rows.append(
-            {
-                "id": c.id,
-                "quantity": c.quantity,
-                "where": c.where,
-                "published": f"test: {c.test}",
-                "reproduced": value,
-                "rel_error": "",
-                "tolerance": c.threshold,
-                "status": "reproduced" if holds else "deviates",
-                "reason": "" if holds else f"Measured {value:.3g} against the threshold {c.threshold:g} ({c.test}).",
-            }
-        )
+    rows += _claim_rows(results, "designs")
+    if "simulation" in results["published_gains"]:
+        rows += _claim_rows(results, "published_gains")
     return rows
 
 

@@ -147,18 +147,18 @@ class Reading:
         pitch-up acceleration is negative), ``"plus_1g"`` ``+32.174``.
     """
 
-    accelerometer: str = "ahead"
-    ca_q: str = "Zq - lx*Mq"
-    table1_swap: str = "none"
-    elevon_unit: str = "rad"
-    pitch_rate_unit: str = "rad"
-    first_state: str = "V_w"
-    command_unit: str = "ft/s^2"
-    disturbance_in_az: str = "none"
-    exogenous: str = "a_zc, Vw_dot, q_dot"
-    coupling: str = "sum_j q_ij X_j"
-    initial_vw: str = "alpha0_rad"
-    command_sign: str = "minus_1g"
+    accelerometer: str = READING_CHOICES["accelerometer"][0]
+    ca_q: str = READING_CHOICES["ca_q"][0]
+    table1_swap: str = READING_CHOICES["table1_swap"][0]
+    elevon_unit: str = READING_CHOICES["elevon_unit"][0]
+    pitch_rate_unit: str = READING_CHOICES["pitch_rate_unit"][0]
+    first_state: str = READING_CHOICES["first_state"][0]
+    command_unit: str = READING_CHOICES["command_unit"][0]
+    disturbance_in_az: str = READING_CHOICES["disturbance_in_az"][0]
+    exogenous: str = READING_CHOICES["exogenous"][0]
+    coupling: str = READING_CHOICES["coupling"][0]
+    initial_vw: str = READING_CHOICES["initial_vw"][0]
+    command_sign: str = READING_CHOICES["command_sign"][0]
 
     def __post_init__(self) -> None:
         for name, choices in READING_CHOICES.items():

@@ -6,7 +6,13 @@ from replication import published
 from replication.ledger import check_ledger, load_declared
 
 DECLARED = load_declared()
-PRINTED_IDS = sorted(published.RESULTS) + sorted(published.INPUTS) + sorted(published.CLAIMS) + sorted(f"audit.{i}" for i in published.RESULTS if i.split(".")[0] in ("hinf", "level"))
+PRINTED_IDS = (
+    sorted(published.RESULTS)
+    + sorted(published.INPUTS)
+    + sorted(published.CLAIMS)
+    + sorted(f"audit.{i}" for i in published.CLAIMS)
+    + sorted(f"audit.{i}" for i in published.RESULTS if i.split(".")[0] in ("hinf", "level"))
+)
 
 
 def test_every_printed_number_has_a_row_and_a_declared_status(results):
@@ -22,7 +28,7 @@ def test_row_holds_declared_status(results, rid):
     declared = DECLARED[rid]
     assert row["status"] == declared["status"], row["reason"]
     if declared["status"] == "reproduced":
-        if rid.startswith("claim."):
+        if "claim." in rid:
             assert row["reproduced"] <= row["tolerance"]
         else:
             assert row["rel_error"] <= row["tolerance"]
