@@ -41,11 +41,11 @@ browser-deps:
 	@test -x /usr/bin/chromium || { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; }
 
 test: env browser-deps
-	$(PY) -m ruff check replication tests tools
+	$(PY) -m ruff check replication tests tools benchmarks
 	$(PY) -m pytest -q
 
 lint: env
-	$(PY) -m ruff check replication tests tools
+	$(PY) -m ruff check replication tests tools benchmarks
 	$(PY) -m ruff format --check replication tests tools
 
 clean:

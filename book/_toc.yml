@@ -11,4 +11,6 @@ chapters:
   - file: 07_simulations
   - file: 08_ledger
   - file: 10_forensics
+  - file: 11_design_space
+  - file: 13_performance
   - file: 09_reproducibility

@@ -206,11 +206,13 @@ def solve_lmi6(
         One ``S`` for all modes (quadratic stability, RC); needs ``Q is None``.
     gamma : float or None
         ``None``: maximise ``gamma^{-2}`` (the optimal level). A number: solve at
-        that level and maximise ``sum log det S_i``. For SDH and MJC every
-        feasible ``S_i`` lies below the inverse of the stabilizing Riccati
-        solution, so the maximiser tends to it (the central gains); for RC it
-        picks one point of a set, and ``log det``, unlike ``trace``, picks the
-        same point in every coordinate system.
+        that level and maximise ``sum trace S_i`` in balanced coordinates. For
+        SDH and MJC every feasible ``S_i`` lies below the inverse of the
+        stabilizing Riccati solution, so the maximiser tends to it (the central
+        gains, whatever the coordinates); for RC it picks one point of a set
+        that depends on the coordinates (``log det`` would not, but cvxpy's
+        ``log_det`` goes through exponential cones on which Clarabel fails here:
+        measured), so the RC gain's magnitude is a stated choice, not a result.
     margin : float
         Margin of the strict inequalities (scaled data).
     what : str

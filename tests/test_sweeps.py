@@ -1,0 +1,175 @@
+"""Certified design-space sweeps (replication.sweeps): certification, backends, compile-once, bad input."""
+
+import json
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from replication import sweeps
+from replication.augmentation import augmented_plants
+from replication.errors import ConfigError
+from replication.parameters import default_parameters
+from replication.sdp import scale_plant, state_scaling
+from replication.theorem import lmi6_blocks, solve_lmi6
+
+VALUES = [0.01, 0.1, 1.0, 100.0]
+"""A small q12 sweep: both ends of the range and the printed q12 = 1."""
+
+
+def dumps(result) -> str:
+    return json.dumps(result, indent=1, sort_keys=True, allow_nan=False)
+
+
+@pytest.fixture(scope="module")
+def sequential():
+    return sweeps.sweep("q12", VALUES, backend="sequential")
+
+
+def test_small_q12_sweep_is_certified(sequential):
+    r = sequential
+    assert r["certified"] and all(p["certified"] for p in r["points"])
+    assert [p["value"] for p in r["points"]] == sorted(VALUES)
+    for p in r["points"]:
+        assert set(p) == {"value", "RC", "SDH_folded", "SDH_open", "MJC", "certified", "checks"}
+        assert p["checks"]["MJC"]["bracket"]["passed"] and p["checks"]["MJC"]["certificate"]["lmi_max_eig"] < 0
+        assert p["checks"]["SDH_folded"]["riccati"]["rel_diff"] <= 1e-4 and p["checks"]["SDH_open"]["riccati"]["rel_diff"] <= 1e-4
+        assert p["checks"]["RC"]["bound"]["passed"]
+        assert {p["checks"][d]["route"] for d in sweeps.DESIGNS} == {"compiled"}
+    # RC and SDH do not depend on Q: solved once, the same at every point
+    assert len({(p["RC"], p["SDH_folded"], p["SDH_open"]) for p in r["points"]}) == 1
+    json.loads(dumps(r))  # JSON-ready, no NaN
+
+
+def test_sweep_agrees_with_the_package_design_at_the_printed_point(sequential):
+    params = default_parameters()
+    plants = augmented_plants(params)
+    at_1 = next(p for p in sequential["points"] if p["value"] == 1.0)
+    assert at_1["MJC"] == pytest.approx(solve_lmi6(plants, Q=params.Q_effective).gamma, rel=1e-5)
+    assert at_1["RC"] == pytest.approx(solve_lmi6(plants, common=True).gamma, rel=1e-5)
+    assert at_1["SDH_folded"] == pytest.approx(solve_lmi6([plants[0]]).gamma, rel=1e-5)
+
+
+def test_theory_limits_and_bounds(sequential):
+    lim = sequential["limits"]
+    assert lim["q12 -> infinity"]["holds"] and lim["q12 -> infinity"]["limit"] == pytest.approx(sequential["points"][0]["checks"]["SDH_open"]["riccati"]["riccati"])
+    assert lim["q12 -> 0"]["holds"] and lim["q12 -> 0"]["limit_above_SDH_folded"]
+    assert lim["MJC <= RC"]["holds"] and lim["MJC >= max_i gamma_opt(A_i + q_ii/2 I)"]["holds"]
+    # not a theorem: the folded wing left at rate 100 no longer matters
+    assert lim["MJC >= max(SDH)"]["fails_at"] == [100.0]
+
+
+def test_loky_matches_sequential(sequential):
+    loky = sweeps.sweep("q12", VALUES[::-1], backend="loky", n_jobs=2)
+    assert dumps(loky) == dumps(sequential)
+    stats = sweeps.LAST_STATS
+    assert sum(w["points"] for w in stats.values()) == len(VALUES)
+    # each worker compiles its problems once (MJC: a sparse and a dense map problem), however many chunks it ran
+    assert all(w["compiles"] <= 2 for w in stats.values())
+
+
+def test_dask_cluster_matches_sequential(sequential):
+    distributed = pytest.importorskip("dask.distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        dask = sweeps.sweep("q12", VALUES, backend="dask", scheduler=cluster.scheduler_address, n_jobs=2)
+    assert dumps(dask) == dumps(sequential)
+
+
+def test_compiled_problem_is_dpp_matches_lmi6_and_is_reused():
+    params = default_parameters()
+    plants = augmented_plants(params)
+    problem = sweeps.CompiledLMI6.for_plants(plants, coupled=True, what="MJC")
+    assert problem.dense.problem.is_dpp()
+    # the linear map is LMI (6) of the package (lmi6_blocks), entry for entry
+    T = state_scaling([p.A for p in plants])
+    coords = [scale_plant(p, T) for p in plants]
+    Q = params.Q_effective
+    Phis, phis = problem.maps(coords, Q)
+    rng = np.random.default_rng(1)
+    S = [(lambda X: X + X.T)(rng.standard_normal((4, 4))) for _ in plants]
+    x = np.concatenate([s.ravel(order="F") for s in S] + [[0.3]])
+    for i, p in enumerate(coords):
+        M = np.block(lmi6_blocks(p, S[i], [(Q[i, 1 - i], S[1 - i])], 0.3, Q[i, i]))
+        np.testing.assert_allclose((Phis[i] @ x + phis[i]).reshape(M.shape, order="F"), M, atol=1e-12)
+    before = dict(sweeps.COMPILES)
+    a = problem.solve(plants, Q)
+    b = problem.solve(plants, np.array([[-10.0, 10.0], [0.01, -0.01]]))
+    c = problem.solve(plants, Q)
+    assert a.gamma == c.gamma  # cold starts: the same point gives the same number after another point
+    assert a.gamma == pytest.approx(solve_lmi6(plants, Q=Q).gamma, rel=1e-5)
+    assert b.gamma == pytest.approx(solve_lmi6(plants, Q=[[-10.0, 10.0], [0.01, -0.01]]).gamma, rel=1e-5)
+    assert sweeps.COMPILES["compiled"] - before["compiled"] <= 1  # at most the sparse-pattern problem, once
+
+
+def test_structured_problem_parametrises_q_and_beta():
+    base = default_parameters()
+    plants = augmented_plants(base)
+    mjc = sweeps.StructuredLMI6(plants, coupled=True, beta_ref=base.beta)
+    assert mjc.problem.is_dpp()
+    for beta in (10.0, 40.0):
+        p_beta = augmented_plants(replace(base, beta=beta))
+        assert mjc.solve(p_beta, base.Q_effective).gamma == pytest.approx(solve_lmi6(p_beta, Q=base.Q_effective).gamma, rel=1e-4)
+    with pytest.raises(ConfigError, match="^D"):
+        mjc.solve(augmented_plants(replace(base, rho=50.0)), base.Q_effective)  # rho moves the null space: rebuild
+
+
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        ({"param": "q13", "values": [1.0]}, "param"),
+        ({"param": "q12", "values": [1.0, -1.0]}, "values"),
+        ({"param": "q12", "values": []}, "values"),
+        ({"param": "q12", "values": [1.0, 1.0]}, "values"),
+        ({"param": "q12", "values": [1.0], "backend": "spark"}, "backend"),
+        ({"param": "q12", "values": [1.0], "n_jobs": 0}, "n_jobs"),
+        ({"param": "q12", "values": [1.0], "scheduler": "tcp://127.0.0.1:1"}, "scheduler"),
+        ({"param": "q12", "values": [1.0], "route": "fast"}, "route"),
+    ],
+)
+def test_bad_input_names_the_parameter(kwargs, name):
+    with pytest.raises(ConfigError, match=f"^{name}"):
+        sweeps.sweep(**kwargs)
+
+
+@pytest.mark.parametrize(
+    "argv, name",
+    [
+        (["--param", "gamma"], "--param"),
+        (["--points", "1"], "--points"),
+        (["--points", "two"], "--points"),
+        (["--backend", "threads"], "--backend"),
+        (["--jobs", "0"], "--jobs"),
+        (["--backend", "loky", "--scheduler", "tcp://127.0.0.1:1"], "--scheduler"),
+    ],
+)
+def test_cli_bad_input(argv, name, tmp_path):
+    with pytest.raises(ConfigError, match=f"^{name}"):
+        sweeps.main([*argv, "--out", str(tmp_path)])
+    assert not list(tmp_path.iterdir())
+
+
+def test_grid_needs_two_points():
+    assert sweeps.grid("q21", 3) == pytest.approx([1e-4, 1e-2, 1.0])
+    with pytest.raises(ConfigError, match="^points"):
+        sweeps.grid("q12", 1)
+
+
+def test_cli_writes_json_and_deterministic_figures(tmp_path, capsys):
+    assert sweeps.main(["--param", "q21", "--points", "2", "--backend", "sequential", "--out", str(tmp_path)]) == 0
+    names = sorted(p.name for p in tmp_path.iterdir())
+    assert names == ["sweep-q21.json", "sweep-q21.png", "sweep-q21.svg"]
+    text = (tmp_path / "sweep-q21.json").read_text()
+    result = json.loads(text)
+    assert text == json.dumps(result, indent=1, sort_keys=True) + "\n"
+    assert result["certified"] and [p["value"] for p in result["points"]] == pytest.approx([1e-4, 1.0])
+    assert "sweep q21 [" in capsys.readouterr().err  # the progress bar
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from replication.figures import save
+
+    again = tmp_path / "again"
+    again.mkdir()
+    save(sweeps.figure(result), again / "sweep-q21")
+    for ext in (".png", ".svg"):
+        assert (again / f"sweep-q21{ext}").read_bytes() == (tmp_path / f"sweep-q21{ext}").read_bytes()
