@@ -5,7 +5,7 @@ PY     := $(VENV)/bin/python
 OUT    ?= figures
 STAMP  := $(VENV)/.installed
 
-.PHONY: env replicate results forensics check book test lint browser-deps clean
+.PHONY: env replicate results forensics montecarlo check book test lint browser-deps clean
 
 env: $(STAMP)
 
@@ -26,13 +26,19 @@ forensics: $(OUT)/forensics.json
 $(OUT)/forensics.json: $(STAMP) $(wildcard replication/*.py)
 	$(PY) -m replication forensics --out $(OUT)
 
+# Monte Carlo over the Markov chain (10,000 paths, ~40 s).
+montecarlo: $(OUT)/montecarlo.json
+
+$(OUT)/montecarlo.json: $(STAMP) $(wildcard replication/*.py)
+	$(PY) -m replication montecarlo --out $(OUT) --quiet
+
 check: env
 	$(PY) -m replication check --results $(OUT)/results.json
 
 book: env
 	PYTHON=$(PY) bash book/tools/build.sh
 
-replicate: results forensics check book
+replicate: results forensics montecarlo check book
 	$(PY) tools/readme_summary.py $(OUT)/results.json
 	@echo "report: book/_build/html/index.html"
 

@@ -12,5 +12,6 @@ chapters:
   - file: 08_ledger
   - file: 10_forensics
   - file: 11_design_space
+  - file: 12_montecarlo
   - file: 13_performance
   - file: 09_reproducibility

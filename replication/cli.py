@@ -181,14 +181,15 @@ def main(argv=None) -> int:
     fx.add_argument("--out", default="figures", help="output directory (default: figures)")
     fx.add_argument("--workers", type=int, default=2, help="processes for the readings (default: 2)")
     fx.add_argument("--only", default=None, help="comma-separated reading ids (default: the whole registry)")
-    from . import sweeps
+    from . import montecarlo, sweeps
 
+    montecarlo.add_parser(sub)
     sweeps.add_parser(sub)
     args = parser.parse_args(argv)
     from .errors import ConfigError, InfeasibleError, SolverFailure, VerificationError
 
     try:
-        return {"run": _run, "check": _check, "forensics": _forensics, "sweep": sweeps.main}[args.command](args)
+        return {"run": _run, "check": _check, "forensics": _forensics, "montecarlo": montecarlo.main, "sweep": sweeps.main}[args.command](args)
     except ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
