@@ -279,7 +279,7 @@ def test_command_line_writes_montecarlo_json(tmp_path, capsys):
     data = json.loads(text)
     assert json.dumps(data, indent=1, sort_keys=True) + "\n" == text
     assert data["paths"] == 40 and data["seed"] == 1 and set(data["designs"]) == set(DESIGNS)
-    assert [p.name for p in tmp_path.iterdir()] == ["montecarlo.json"]  # no temporary file left
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["montecarlo.json", "montecarlo.png", "montecarlo.svg"]  # no temporary file left
     assert "wrote" in capsys.readouterr().out
 
 
