@@ -186,13 +186,6 @@ def main(argv=None) -> int:
     montecarlo.add_parser(sub)
     sweeps.add_parser(sub)
     args = parser.parse_args(argv)
-    from .errors import ConfigError, InfeasibleError, SolverFailure, VerificationError
+    from .errors import report
 
-    try:
-        return {"run": _run, "check": _check, "forensics": _forensics, "montecarlo": montecarlo.main, "sweep": sweeps.main}[args.command](args)
-    except ConfigError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    except (SolverFailure, VerificationError, InfeasibleError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 3
+    return report({"run": _run, "check": _check, "forensics": _forensics, "montecarlo": montecarlo.main, "sweep": sweeps.main}[args.command], args)

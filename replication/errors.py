@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-__all__ = ["ConfigError", "SolverFailure", "VerificationError", "InfeasibleError"]
+__all__ = ["ConfigError", "SolverFailure", "VerificationError", "InfeasibleError", "report"]
 
 
 class ConfigError(ValueError):
@@ -22,3 +22,21 @@ class InfeasibleError(ValueError):
 
 class VerificationError(RuntimeError):
     """Two independent methods disagree beyond tolerance: the number is not reported."""
+
+
+def report(fn, *args) -> int:
+    """Run a command ``fn(*args)``; on a failure of this package print one line on stderr.
+
+    Returns ``fn``'s exit status, 2 for bad input (:class:`ConfigError`), 3 when a solver
+    failed, a level was infeasible or a verification did not pass.
+    """
+    import sys
+
+    try:
+        return fn(*args)
+    except ConfigError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except (SolverFailure, VerificationError, InfeasibleError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 3

@@ -56,7 +56,7 @@ from scipy.linalg import expm
 
 from .augmentation import DEG, AugmentedPlant, augmented_plant, augmented_plants
 from .deterministic import closed_loop_norm
-from .errors import ConfigError, InfeasibleError, SolverFailure, VerificationError
+from .errors import ConfigError, SolverFailure, VerificationError, report
 from .markov import validate_rate_matrix
 from .parameters import MODES, Parameters, load_config
 from .riccati import coupled_riccati
@@ -1839,20 +1839,17 @@ def main(args) -> int:
     Exit status: 0 success, 2 bad input (one line on stderr naming the
     parameter), 3 a verification failed.
     """
-    try:
-        params = load_config(getattr(args, "config", None))
-        out = Path(args.out)
-        if out.exists() and not out.is_dir():
-            raise ConfigError(f"--out: {out} exists and is not a directory")
-        bar = None if getattr(args, "quiet", False) else ProgressBar()
-        start = time.perf_counter()
-        result = montecarlo(params, paths=args.paths, seed=args.seed, horizon=getattr(args, "horizon", DEFAULT_HORIZON), step=getattr(args, "step", DEFAULT_STEP), progress=bar)
-    except ConfigError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    except (SolverFailure, VerificationError, InfeasibleError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 3
+    return report(_main, args)
+
+
+def _main(args) -> int:
+    params = load_config(getattr(args, "config", None))
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise ConfigError(f"--out: {out} exists and is not a directory")
+    bar = None if getattr(args, "quiet", False) else ProgressBar()
+    start = time.perf_counter()
+    result = montecarlo(params, paths=args.paths, seed=args.seed, horizon=getattr(args, "horizon", DEFAULT_HORIZON), step=getattr(args, "step", DEFAULT_STEP), progress=bar)
     out.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=".montecarlo-", suffix=".json", dir=out)
     try:
@@ -1872,11 +1869,3 @@ def main(args) -> int:
     summary = ", ".join(f"{k} {v['estimate']:.4g} +- {v['standard_error']:.2g} (bound {v['bound']:.4g})" for k, v in d.items())
     print(f"wrote {out / 'montecarlo.json'} in {time.perf_counter() - start:.1f} s: {summary}; validation max |z| {result['validation']['max_abs_z_score']:.2f}")
     return 0
-
-
-if __name__ == "__main__":  # python -m replication.montecarlo (until the command is wired into replication.cli)
-    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-    _parser = argparse.ArgumentParser(prog="python -m replication.montecarlo")
-    _sub = _parser.add_subparsers(dest="command", required=True)
-    add_parser(_sub)
-    sys.exit(main(_parser.parse_args(["montecarlo", *sys.argv[1:]])))

@@ -121,7 +121,7 @@ from .errors import ConfigError, InfeasibleError, SolverFailure
 from .parameters import MODES, Parameters, default_parameters
 from .riccati import coupled_riccati, coupled_riccati_gamma, sdh_riccati_gamma
 from .sdp import MARGIN, MARGIN_LADDER, check_symmetric, scale_plant, solve_with_margins, state_scaling, strictly_negative
-from .theorem import TheoremSolution, _couplings, brl4_matrix, central_gain, lmi6_blocks, null_space_bases, solve_lmi6
+from .theorem import TheoremSolution, _couplings, lmi6_blocks, null_space_bases, solution_from_values, solve_lmi6
 
 __all__ = ["PARAMS", "RANGES", "BACKENDS", "ROUTES", "GAMMA_RTOL", "grid", "variant", "CompiledLMI6", "StructuredLMI6", "sweep", "limits", "figure", "add_parser", "main"]
 
@@ -219,21 +219,7 @@ class _ColdProblem(cp.Problem):
 
 def _solution(coords, S_vals, Qa, level: float, solver: str, used: float, Tc: np.ndarray) -> TheoremSolution:
     """A :class:`~replication.theorem.TheoremSolution` from the values of one pass (coordinates ``x = Tc x_s``)."""
-    eigs = [float(np.max(np.linalg.eigvalsh(np.block(lmi6_blocks(p, S_vals[i], _couplings(Qa, i, S_vals), 1.0 / level**2, 0.0 if Qa is None else Qa[i, i]))))) for i, p in enumerate(coords)]
-    K_s = [central_gain(p, S_vals[i]) for i, p in enumerate(coords)]
-    X_s = [np.linalg.inv(S) for S in S_vals]
-    brl = [float(np.max(np.linalg.eigvalsh(brl4_matrix(p, K_s[i], X_s[i], _couplings(Qa, i, X_s), level, 0.0 if Qa is None else Qa[i, i])))) for i, p in enumerate(coords)]
-    Ti = np.linalg.inv(Tc)
-    return TheoremSolution(
-        gamma=level,
-        S=[Tc @ S @ Tc.T for S in S_vals],
-        K=[K @ Ti for K in K_s],
-        solver=solver,
-        margin=used,
-        lmi_max_eig=eigs,
-        brl_max_eig=brl,
-        S_min_eig=float(min(np.min(np.linalg.eigvalsh(S)) for S in S_vals)),
-    )
+    return solution_from_values(coords, S_vals, Qa, level, solver, used, Tc)
 
 
 def _certified(coords, S_vals, Qa, level: float) -> bool:
@@ -1123,25 +1109,3 @@ def main(args) -> int:
     for key, lim in result["limits"].items():
         print(f"  {key}: {'holds' if lim.get('holds') else ('not checked' if lim.get('checked') is False else 'does NOT hold')}" + (f" (fails at {lim['fails_at']})" if lim.get("fails_at") else ""))
     return 0 if result["certified"] else 1
-
-
-def _run_cli(argv) -> int:
-    """``main`` with the exit statuses of :mod:`replication.cli`: 2 bad input, 3 solver or verification failure."""
-    from .errors import VerificationError
-
-    try:
-        return main(argv)
-    except ConfigError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    except (SolverFailure, VerificationError, InfeasibleError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 3
-
-
-if __name__ == "__main__":  # python -m replication.sweeps ... (until replication.cli wires `sweep`)
-    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-    # run the imported module, not this __main__ copy: the workers unpickle replication.sweeps' functions
-    from replication.sweeps import _run_cli as _imported_run_cli
-
-    sys.exit(_imported_run_cli(sys.argv[1:]))

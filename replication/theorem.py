@@ -50,6 +50,7 @@ __all__ = [
     "central_gain",
     "TheoremSolution",
     "solve_lmi6",
+    "solution_from_values",
     "solve_yw",
 ]
 
@@ -306,7 +307,17 @@ def _solve_lmi6_in(plants, T, Qa, common, gamma, margin, what, solvers, ladder=M
     solver, used = solve_with_margins(cp.Problem(objective, constraints), eps, margin, label, solvers, ladder, accept=certified)
     for i, M in enumerate(blocks):
         check_symmetric(M.value, f"{what}, mode {i + 1}")
-    level, S_s, lmi_eigs = values()
+    level, S_s, _ = values()
+    return solution_from_values(scaled, S_s, Qa, level, solver, used, T)
+
+
+def solution_from_values(scaled, S_s, Qa, level: float, solver: str, used: float, T: np.ndarray) -> TheoremSolution:
+    """A :class:`TheoremSolution` from solved ``S_i`` in the coordinates ``x = T x_s`` of ``scaled``.
+
+    Evaluates LMI (6) and Eq. (4) (with the central gains of LMI (5)) in numpy and maps ``S_i`` and
+    ``K_i`` back to the original coordinates.
+    """
+    lmi_eigs = [float(np.max(np.linalg.eigvalsh(np.block(lmi6_blocks(p, S_s[i], _couplings(Qa, i, S_s), 1.0 / level**2, 0.0 if Qa is None else Qa[i, i]))))) for i, p in enumerate(scaled)]
     K_s = [central_gain(p, S_s[i]) for i, p in enumerate(scaled)]
     X_s = [np.linalg.inv(S) for S in S_s]
     brl_eigs = [float(np.max(np.linalg.eigvalsh(brl4_matrix(p, K_s[i], X_s[i], _couplings(Qa, i, X_s), level, 0.0 if Qa is None else Qa[i, i])))) for i, p in enumerate(scaled)]
