@@ -16,12 +16,13 @@ Prints both timings side by side and writes ``benchmarks/results/montecarlo.json
 
 from __future__ import annotations
 
-import json
 import os
 import platform
 import sys
 import time
 from pathlib import Path
+
+from _results import RESULTS, write_table  # the sibling module (the script's folder is on sys.path)
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
@@ -40,7 +41,7 @@ STEP = 0.01
 SEED = 2024
 TARGET_S = 10.0
 TARGET_RATIO = 50.0
-OUT = Path(__file__).resolve().parent / "results" / "montecarlo.json"
+OUT = RESULTS / "montecarlo.json"
 
 
 def setup():
@@ -130,10 +131,7 @@ def main() -> int:
         "passed": bool(t_vec <= TARGET_S and ratio >= TARGET_RATIO),
         "machine": {"python": platform.python_version(), "numpy": np.__version__, "cpus": os.cpu_count(), "OPENBLAS_NUM_THREADS": os.environ.get("OPENBLAS_NUM_THREADS")},
     }
-    OUT.parent.mkdir(parents=True, exist_ok=True)
-    tmp = OUT.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(table, indent=1, sort_keys=True) + "\n")
-    tmp.replace(OUT)
+    write_table(OUT, table)
     print(f"wrote {OUT.relative_to(Path.cwd()) if OUT.is_relative_to(Path.cwd()) else OUT}")
     return 0 if table["passed"] else 1
 

@@ -20,11 +20,11 @@ Usage: ``python benchmarks/bench_sdp_vs_riccati.py [--repeat N]``; writes ``benc
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import statistics
 import time
-from pathlib import Path
+
+from _results import RESULTS, write_table  # the sibling module (the script's folder is on sys.path)
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
@@ -35,7 +35,7 @@ from replication.riccati import coupled_riccati, coupled_riccati_gamma, sdh_ricc
 from replication.sweeps import GAMMA_RTOL, CompiledLMI6  # noqa: E402
 from replication.theorem import solve_lmi6  # noqa: E402
 
-OUT = Path(__file__).resolve().parent / "results" / "sdp_vs_riccati.json"
+OUT = RESULTS / "sdp_vs_riccati.json"
 
 
 def timed(fn, repeat: int):
@@ -100,8 +100,7 @@ def main(argv=None) -> int:
     print(f"MJC       : SDP {t_sdp * 1e3:7.1f} ms (compiled {t_cmp * 1e3:6.1f} ms), coupled Riccati bisection {t_c9:6.2f} s (1e-6: {t_c6:.2f} s), bracket {t_br * 1e3:6.1f} ms", flush=True)
     print(f"            gamma {sdp:.8g} (SDP) vs {c9:.8g} (coupled Riccati)", flush=True)
     table["load_average_end"] = os.getloadavg()
-    OUT.parent.mkdir(parents=True, exist_ok=True)
-    OUT.write_text(json.dumps(table, indent=1, sort_keys=True) + "\n")
+    write_table(OUT, table)
     print(f"wrote {OUT}")
     return 0
 

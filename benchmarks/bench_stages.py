@@ -23,11 +23,13 @@ import tempfile
 import time
 from pathlib import Path
 
+from _results import RESULTS, write_table  # the sibling module (the script's folder is on sys.path)
+
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 ROOT = Path(__file__).resolve().parent.parent
-OUT = Path(__file__).resolve().parent / "results" / "stages.json"
+OUT = RESULTS / "stages.json"
 
 
 def main(argv=None) -> int:
@@ -63,8 +65,7 @@ def main(argv=None) -> int:
                 table["run: stderr (tail)"] = proc.stderr[-2000:]
         print(f"  python -m replication run: {wall:.2f} s wall (exit {proc.returncode})")
     table["load_average_end"] = os.getloadavg()
-    OUT.parent.mkdir(parents=True, exist_ok=True)
-    OUT.write_text(json.dumps(table, indent=1, sort_keys=True) + "\n")
+    write_table(OUT, table)
     print(f"wrote {OUT}")
     return 0
 

@@ -30,7 +30,8 @@ import json
 import os
 import platform
 import time
-from pathlib import Path
+
+from _results import RESULTS, write_table  # the sibling module (the script's folder is on sys.path)
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
@@ -42,7 +43,7 @@ from replication.augmentation import augmented_plants  # noqa: E402
 from replication.parameters import default_parameters  # noqa: E402
 from replication.riccati import sdh_riccati_gamma  # noqa: E402
 
-OUT = Path(__file__).resolve().parent / "results" / "sweeps.json"
+OUT = RESULTS / "sweeps.json"
 
 
 def _lmis(route: str, param: str, values, base) -> tuple[float, dict]:
@@ -150,8 +151,7 @@ def main(argv=None) -> int:
         "geometric_mean_lmis_only": round(float(np.exp(np.mean([np.log(lo[p]["ratio_rebuild_over_compiled"]) for p in lo]))), 2),
     }
     table["machine"]["load_average_end"] = os.getloadavg()
-    OUT.parent.mkdir(parents=True, exist_ok=True)
-    OUT.write_text(json.dumps(table, indent=1, sort_keys=True) + "\n")
+    write_table(OUT, table)
     print(f"wrote {OUT}: LMIs only, rebuild / compiled = {table['summary']['lmis_only_ratio_rebuild_over_compiled']}")
     return 0
 

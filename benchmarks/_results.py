@@ -1,0 +1,16 @@
+"""Shared by the benchmark scripts: where their tables go and how they are written."""
+
+import json
+from pathlib import Path
+
+RESULTS = Path(__file__).resolve().parent / "results"
+"""The folder of the benchmark tables (shown by the book's Performance chapter)."""
+
+
+def write_table(path: Path, table: dict) -> Path:
+    """Write ``table`` as sorted, indented JSON to ``path`` (temporary file, then rename); return ``path``."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(table, indent=1, sort_keys=True) + "\n")
+    tmp.replace(path)
+    return path
