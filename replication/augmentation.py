@@ -112,9 +112,10 @@ def control_weight(plant: AugmentedPlant, rtol: float = 1e-12) -> np.ndarray:
     ConfigError
         Named ``D`` if ``D^T L != 0`` or ``R = D^T D`` is not positive definite.
     """
-    R = plant.D.T @ plant.D
-    cross = plant.D.T @ plant.L
-    scale = max(np.abs(plant.D).max() * np.abs(plant.L).max(), 1.0)
+    _, _, _, L, D = plant
+    R = D.T @ D
+    cross = D.T @ L
+    scale = max(np.abs(D).max() * np.abs(L).max(), 1.0)
     if np.abs(cross).max() > rtol * scale:
         raise ConfigError(f"D: the orthogonality assumption D^T L = 0 of Sec. III fails (max |D^T L| = {np.abs(cross).max():.3g})")
     if np.min(np.linalg.eigvalsh(R)) <= 0:

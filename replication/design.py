@@ -1,18 +1,21 @@
-"""Sec. IV: the three controller designs, RC, SDH and MJC.
+"""Sec. IV: the three controller designs, RC, SDH and MJC, through :mod:`replication.mjls`.
 
 * **RC**, the robust (quadratically stabilising) controller of Boyd et al.
   (1994): one gain and one Lyapunov matrix common to both vertices of the
-  polytope: LMI (6) with ``q = 0`` and ``S_1 = S_2``.
-* **SDH**, a separate state-feedback H-infinity design at each vertex:
-  LMI (6) for one mode with ``q = 0``.
+  polytope (``synthesize(..., common=True)``).
+* **SDH**, a separate state-feedback H-infinity design at each vertex: the
+  Theorem for one mode (``N = 1``, ``Q = [[0]]``).
 * **MJC**, the Markovian jump controller of the Theorem: LMI (6) with the
   rate matrix ``Q``.
 
-For each design ``gamma_opt`` is the infimum (maximal ``gamma^-2`` in one
-SDP) and the gains are designed at ``gamma_design = BACKOFF * gamma_opt``
-(gains at the optimum blow up) as the central gains of LMI (5) at the
-maximal ``S`` (which tends to the stabilizing Riccati solution). Every
-number is verified a second way (see ``verification`` in the result).
+Every optimum is bracketed by two proofs checked in exact arithmetic (an
+achieved level above, a Farkas certificate below, at most ``GAMMA_RTOL``
+apart) and held against the Theorem's LMI (6) solved as an SDP and, for one
+mode, against the Hamiltonian bisection. Gains are designed at
+``gamma_design = BACKOFF * gamma_opt`` (gains at the optimum blow up): the
+central gains of LMI (5) at the stabilizing Riccati solution (SDH, MJC), or
+for RC the central gain of LMI (6) with a common ``S`` of maximal trace in
+balanced coordinates (RC gains have no canonical magnitude: a stated choice).
 """
 
 from __future__ import annotations
@@ -24,25 +27,18 @@ import numpy as np
 from .augmentation import augmented_plants
 from .deterministic import closed_loop_norm
 from .errors import VerificationError
+from .mjls import JumpSystem, Synthesis, synthesize
 from .parameters import MODES, Parameters
-from .riccati import coupled_riccati, hinf_riccati, riccati_gain, sdh_riccati_gamma
-from .stochastic import stochastic_level
-from .theorem import solve_lmi6, solve_yw
-from .verification import agreement, bound
+from .riccati import sdh_riccati_gamma
+from .verification import agreement, bound, bracket, estimate_failed, within
 
-__all__ = ["BACKOFF", "GAMMA_RTOL", "GAIN_RTOL", "Design", "design_rc", "design_sdh", "design_mjc", "all_designs"]
+__all__ = ["BACKOFF", "GAMMA_RTOL", "Design", "jump_system", "design_rc", "design_sdh", "design_mjc", "all_designs"]
 
 BACKOFF = 1.01
 """``gamma_design = BACKOFF * gamma_opt``."""
 
 GAMMA_RTOL = 1e-4
-"""Agreement required between the two methods for every optimal gamma."""
-
-GAIN_RTOL = 1e-2
-"""Agreement required between the LMI and the Riccati central gains (vector 2-norm, relative)."""
-
-YW_FACTOR = 1 + 1e-3
-"""The (Y, W) route must be feasible at ``gamma_opt * YW_FACTOR`` (closer to the optimum it is ill-posed: measured)."""
+"""Width of every bracket, and agreement required of every estimate with it."""
 
 
 class Design(NamedTuple):
@@ -53,106 +49,107 @@ class Design(NamedTuple):
     name : str
         ``"RC"``, ``"SDH"`` or ``"MJC"``.
     gamma_opt : float or dict
-        Optimal level (SDH: per mode).
+        Certified optimal level (SDH: per mode): the upper end of the proven bracket.
+    gamma_lower : float or dict
+        Proven not achievable (the lower end of the bracket).
     gamma_design : float or dict
         Level at which the gains are designed.
     K : dict
         ``{"folded": (1, 4) array, "open": (1, 4) array}``.
     verification : list of dict
-        The independent checks.
+        The proofs and independent checks.
+    synthesis : Synthesis or dict
+        What :func:`replication.mjls.synthesize` returned (SDH: per mode).
     """
 
     name: str
     gamma_opt: object
+    gamma_lower: object
     gamma_design: object
     K: dict
     verification: list
+    synthesis: object
 
 
-def _gain_agreement(quantity, K_lmi, K_check, check_method) -> dict:
-    return agreement(quantity, "LMI (6) at gamma_design, maximal trace S, central gain of LMI (5)", K_lmi, check_method, K_check, GAIN_RTOL)
+def jump_system(params: Parameters, plants=None) -> JumpSystem:
+    """The wing system of the Note as a :class:`~replication.mjls.JumpSystem`, Eq. (1) with Sec. II.C's matrices.
+
+    The coupling reading of the parameters is honoured as a model: ``"sum_j q_ij X_i"`` (the
+    coupling vanishes) is the rate matrix ``0``; ``"no q_ii/2 shift"`` is the rate matrix ``Q``
+    with ``A_i - q_ii/2 I`` (so that ``A~_i = A_i``); ``"modes swapped"`` exchanges the modes of
+    ``Q``.
+    """
+    plants = list(augmented_plants(params) if plants is None else plants)
+    Q = params.Q_matrix
+    coupling = params.reading.coupling
+    if coupling == "sum_j q_ij X_i":
+        Q = np.zeros_like(Q)
+    elif coupling == "modes swapped":
+        Q = Q[::-1, ::-1].copy()
+    elif coupling == "no q_ii/2 shift":
+        plants = [p._replace(A=p.A - (Q[i, i] / 2.0) * np.eye(p.A.shape[0])) for i, p in enumerate(plants)]
+    return JumpSystem.from_plants(plants, Q)
 
 
-def design_sdh(params: Parameters) -> Design:
+def _lmi6_check(quantity: str, s: Synthesis, method: str) -> list[dict]:
+    """The Theorem's LMI (6), solved as an SDP, against the proven bracket."""
+    value = s.estimates["lmi6"]
+    if not isinstance(value, float):
+        return [estimate_failed(quantity, method, str(value), s.gamma_lower, s.gamma)]
+    return [agreement(quantity, method, value, "certified optimum (upper end of the proven bracket)", s.gamma, GAMMA_RTOL)]
+
+
+def design_sdh(params: Parameters, plants=None) -> Design:
     """SDH: a separate state-feedback H-infinity design at each vertex (Sec. IV)."""
-    plants = dict(zip(MODES, augmented_plants(params)))
-    gamma_opt, gamma_design, K, checks = {}, {}, {}, []
+    plants = dict(zip(MODES, augmented_plants(params) if plants is None else plants))
+    gamma_opt, gamma_lower, gamma_design, K, checks, syn = {}, {}, {}, {}, [], {}
     for mode, plant in plants.items():
-        opt = solve_lmi6([plant], what=f"SDH LMI, wings {mode}")
-        ric = sdh_riccati_gamma(plant)
-        checks.append(agreement(f"designs.SDH.gamma_opt.{mode}", "LMI (6), q = 0, max gamma^-2 (Clarabel)", opt.gamma, "Riccati/Hamiltonian bisection", ric, GAMMA_RTOL))
-        gd = BACKOFF * opt.gamma
-        sol = solve_lmi6([plant], gamma=gd, what=f"SDH LMI, wings {mode}")
-        checks.append(bound(f"designs.SDH.certificate.{mode}", "max eigenvalue of LMI (6) and of Eq. (4)", max(sol.lmi_max_eig + sol.brl_max_eig), "negative definite", 0.0))
-        X = hinf_riccati(plant.A, plant.G, plant.L.T @ plant.L, gd, B=plant.B, R=plant.D.T @ plant.D)
-        if X is None:
-            raise VerificationError(f"designs.SDH.K.{mode}: the Riccati equation has no stabilizing solution at gamma_design = {gd:.6g}")
-        checks.append(_gain_agreement(f"designs.SDH.K.{mode}", sol.K[0], riccati_gain(plant, X), "central Riccati gain -R^-1 B^T X at gamma_design"))
-        norm = closed_loop_norm(plant, sol.K[0])
-        checks.append(bound(f"designs.SDH.achieved.{mode}", "closed-loop H-infinity norm of the designed gain (ab13dd, checked by sweep)", norm.value, "gamma_design", gd))
-        gamma_opt[mode], gamma_design[mode], K[mode] = opt.gamma, gd, sol.K[0]
-    return Design("SDH", gamma_opt, gamma_design, K, checks)
+        s = synthesize(JumpSystem.from_plants([plant], [[0.0]]), factor=BACKOFF)
+        syn[mode] = s
+        checks.append(bracket(f"designs.SDH.gamma_opt.{mode}", s.gamma, s.gamma_lower, s.proofs, GAMMA_RTOL))
+        checks.append(agreement(f"designs.SDH.gamma_opt.{mode}.hamiltonian", "Riccati/Hamiltonian bisection (one mode)", sdh_riccati_gamma(plant), "certified optimum", s.gamma, GAMMA_RTOL))
+        checks += _lmi6_check(f"designs.SDH.gamma_opt.{mode}.lmi6", s, "LMI (6), q = 0, max gamma^-2 (Clarabel)")
+        norm = closed_loop_norm(plant, s.gains[0])
+        checks.append(bound(f"designs.SDH.achieved.{mode}", "closed-loop H-infinity norm of the designed gain (ab13dd, checked by sweep)", norm.value, "gamma_design", s.gamma_design))
+        # one mode: the bounded-real level of a gain is its H-infinity norm (an identity)
+        lev = s.gains_level
+        checks.append(within(f"designs.SDH.level_is_norm.{mode}", "H-infinity norm of the designed gain (ab13dd)", norm.value, "proven bracket of its bounded-real level", lev.lower, lev.value))
+        gamma_opt[mode], gamma_lower[mode], gamma_design[mode], K[mode] = s.gamma, s.gamma_lower, s.gamma_design, s.gains[0]
+    return Design("SDH", gamma_opt, gamma_lower, gamma_design, K, checks, syn)
 
 
-def design_rc(params: Parameters) -> Design:
+def design_rc(params: Parameters, plants=None) -> Design:
     """RC: one gain, one Lyapunov matrix common to both vertices (Sec. IV, Boyd et al. 1994)."""
-    plants = augmented_plants(params)
-    if any(not (np.allclose(p.B, plants[0].B) and np.allclose(p.D, plants[0].D)) for p in plants):
-        raise VerificationError("RC: B and D differ between modes; the common-S elimination does not apply")
-    opt = solve_lmi6(plants, common=True, what="RC LMI")
-    second = solve_lmi6(plants, common=True, what="RC LMI (second solver)", solvers=("SCS",), coordinates=np.linalg.cholesky(opt.S[0]))
-    checks = [
-        agreement("designs.RC.gamma_opt", "LMI (6), common S, max gamma^-2 (Clarabel)", opt.gamma, "the same LMI solved by SCS (in the coordinates of the Clarabel solution)", second.gamma, GAMMA_RTOL)
-    ]
-    K_yw, eig_yw, _ = solve_yw(plants, opt.gamma * YW_FACTOR, common=True, what="RC (Y, W) synthesis")
-    checks.append(bound("designs.RC.gamma_opt.yw", "max eigenvalue of the (Y, W) LMIs at gamma_opt (1 + 1e-3)", eig_yw, "negative definite (feasible)", 0.0))
-    for mode, plant in zip(MODES, plants):
-        checks.append(bound(f"designs.RC.yw_gain.{mode}", "H-infinity norm of the (Y, W) gain", closed_loop_norm(plant, K_yw[0]).value, "gamma_opt (1 + 1e-3)", opt.gamma * YW_FACTOR))
-    gd = BACKOFF * opt.gamma
-    sol = solve_lmi6(plants, common=True, gamma=gd, what="RC LMI")
-    checks.append(bound("designs.RC.certificate", "max eigenvalue of LMI (6) and of Eq. (4), both vertices", max(sol.lmi_max_eig + sol.brl_max_eig), "negative definite", 0.0))
-    for mode, plant in zip(MODES, plants):
-        checks.append(bound(f"designs.RC.achieved.{mode}", "closed-loop H-infinity norm of the designed gain", closed_loop_norm(plant, sol.K[0]).value, "gamma_design", gd))
-    return Design("RC", opt.gamma, gd, {mode: sol.K[0] for mode in MODES}, checks)
+    system = jump_system(params, plants)
+    s = synthesize(system, factor=BACKOFF, common=True)
+    checks = [bracket("designs.RC.gamma_opt", s.gamma, s.gamma_lower, s.proofs, GAMMA_RTOL)]
+    checks += _lmi6_check("designs.RC.gamma_opt.lmi6", s, "LMI (6), common S, max gamma^-2 (Clarabel)")
+    if s.design_proof is None:
+        raise VerificationError(f"designs.RC.certificate: no quadratic certificate of the RC gain at gamma_design = {s.gamma_design:.8g} passes the exact check")
+    checks.append(
+        bound(
+            "designs.RC.certificate",
+            f"largest eigenvalue of Eq. (4) with the common X (units of 1e-12 of its largest entry); {s.design_proof.proof}",
+            s.design_proof.max_eig,
+            "below 1 (the exact check decides)",
+            1.0,
+        )
+    )
+    for mode, m in zip(MODES, system.modes):
+        checks.append(bound(f"designs.RC.achieved.{mode}", "closed-loop H-infinity norm of the designed gain", closed_loop_norm(m, s.gains[0]).value, "gamma_design", s.gamma_design))
+    return Design("RC", s.gamma, s.gamma_lower, s.gamma_design, {mode: s.gains[0] for mode in MODES}, checks, s)
 
 
-def design_mjc(params: Parameters) -> Design:
+def design_mjc(params: Parameters, plants=None) -> Design:
     """MJC: the Theorem, LMI (6) with the rate matrix ``Q`` (Secs. III and IV)."""
-    plants = augmented_plants(params)
-    Q = params.Q_effective
-    opt = solve_lmi6(plants, Q=Q, what="MJC LMI (6)")
-    above = coupled_riccati(plants, Q, opt.gamma * (1 + GAMMA_RTOL))
-    below = coupled_riccati(plants, Q, opt.gamma * (1 - GAMMA_RTOL))
-    checks = [
-        {
-            "quantity": "designs.MJC.gamma_opt",
-            "kind": "bracket",
-            "method": "LMI (6), max gamma^-2 (Clarabel)",
-            "value": opt.gamma,
-            "check_method": "coupled Riccati equations: solvable at gamma_opt (1 + 1e-4), not at gamma_opt (1 - 1e-4)",
-            "check_value": [opt.gamma * (1 - GAMMA_RTOL), opt.gamma * (1 + GAMMA_RTOL)],
-            "agreement": GAMMA_RTOL,
-            "tolerance": GAMMA_RTOL,
-            "passed": bool(above is not None and below is None),
-        }
-    ]
-    if not checks[0]["passed"]:
-        raise VerificationError(f"designs.MJC.gamma_opt: the coupled Riccati equations do not bracket the LMI optimum {opt.gamma:.8g} to {GAMMA_RTOL:.0e}")
-    K_yw, eig_yw, _ = solve_yw(plants, opt.gamma * YW_FACTOR, Q=Q, what="MJC (Y, W) synthesis")
-    checks.append(bound("designs.MJC.gamma_opt.yw", "max eigenvalue of the (Y, W) Markov-jump LMIs at gamma_opt (1 + 1e-3)", eig_yw, "negative definite (feasible)", 0.0))
-    gd = BACKOFF * opt.gamma
-    sol = solve_lmi6(plants, Q=Q, gamma=gd, what="MJC LMI (6)")
-    checks.append(bound("designs.MJC.certificate", "max eigenvalue of LMI (6) and of Eq. (4), both modes", max(sol.lmi_max_eig + sol.brl_max_eig), "negative definite", 0.0))
-    X = coupled_riccati(plants, Q, gd)
-    if X is None:
-        raise VerificationError(f"designs.MJC.K: the coupled Riccati equations have no solution at gamma_design = {gd:.6g}")
-    for i, mode in enumerate(MODES):
-        checks.append(_gain_agreement(f"designs.MJC.K.{mode}", sol.K[i], riccati_gain(plants[i], X[i]), "central gain of the coupled Riccati solution at gamma_design"))
-    level = stochastic_level(plants, sol.K, Q)
-    checks.append(bound("designs.MJC.achieved", "stochastic BRL level of the designed gains", level.value, "gamma_design", gd))
-    return Design("MJC", opt.gamma, gd, {mode: sol.K[i] for i, mode in enumerate(MODES)}, checks)
+    s = synthesize(jump_system(params, plants), factor=BACKOFF)
+    checks = [bracket("designs.MJC.gamma_opt", s.gamma, s.gamma_lower, s.proofs, GAMMA_RTOL)]
+    checks += _lmi6_check("designs.MJC.gamma_opt.lmi6", s, "LMI (6), max gamma^-2 (Clarabel)")
+    checks.append(bound("designs.MJC.achieved", "certified stochastic BRL level of the designed gains", s.gains_level.value, "gamma_design", s.gamma_design))
+    return Design("MJC", s.gamma, s.gamma_lower, s.gamma_design, {mode: s.gains[i] for i, mode in enumerate(MODES)}, checks, s)
 
 
 def all_designs(params: Parameters) -> dict:
     """The three designs, ``{"RC": Design, "SDH": Design, "MJC": Design}``."""
-    return {"RC": design_rc(params), "SDH": design_sdh(params), "MJC": design_mjc(params)}
+    plants = augmented_plants(params)
+    return {"RC": design_rc(params, plants), "SDH": design_sdh(params, plants), "MJC": design_mjc(params, plants)}

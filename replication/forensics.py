@@ -23,14 +23,14 @@ from scipy.optimize import least_squares
 
 from . import published
 from .augmentation import AugmentedPlant, augmented_plants
-from .design import design_mjc, design_rc, design_sdh
+from .design import design_mjc, design_rc, design_sdh, jump_system
 from .deterministic import closed_loop_norm
 from .errors import ConfigError, InfeasibleError, SolverFailure, VerificationError
+from .mjls import JumpSystem, optimal_level
 from .parameters import MODES, Parameters
 from .riccati import sdh_riccati_gamma
 from .simulation import metrics, simulate
 from .stochastic import stochastic_level
-from .theorem import solve_lmi6
 
 __all__ = ["NOTE_READING", "reading_spec", "ReadingSpec", "REGISTRY", "REPORTS", "evaluate_reading", "run_registry", "free_fit", "forensics", "conclusion", "source_digest", "load_or_compute"]
 
@@ -133,12 +133,12 @@ def _safe(fn, *args):
         return None, f"{type(exc).__name__}: {exc}"
 
 
-def _printed_gain_figures(plants, Q) -> tuple[dict, dict]:
+def _printed_gain_figures(plants, system) -> tuple[dict, dict]:
     norms, levels = {}, {}
     for name in ("RC", "SDH", "MJC"):
         K = {m: np.array(published.PRINTED_GAINS[name][m]) for m in MODES}
         norms[name] = {m: closed_loop_norm(p, K[m]).value for m, p in zip(MODES, plants)}
-        lev, err = _safe(stochastic_level, plants, [K[m] for m in MODES], Q)
+        lev, err = _safe(stochastic_level, system, [K[m] for m in MODES])
         levels[name] = lev.value if lev is not None else err
     return norms, levels
 
@@ -151,7 +151,7 @@ def evaluate_reading(spec: ReadingSpec, base: Parameters | None = None) -> dict:
     ``deterministic_hinf``, ``stochastic_level``, ``published_gains``,
     ``simulation``). ``errors`` holds the relative error against each printed
     number of :data:`TARGET_IDS`: the gammas are this reading's optimal
-    levels (LMI (6), certified in numpy, in ``results["gamma_opt"]``), the
+    levels (each bracketed by two exact proofs, in ``results["gamma_opt"]``), the
     norms and levels those of the Note's *printed gains* on this reading's
     model (no synthesis involved). A reading may make a design fail its
     second-method checks; the failure is recorded, not hidden
@@ -159,15 +159,15 @@ def evaluate_reading(spec: ReadingSpec, base: Parameters | None = None) -> dict:
     """
     params = spec.parameters(base or Parameters())
     plants = augmented_plants(params)
-    Q = params.Q_effective
+    system = jump_system(params, plants)
     designs, failures = {}, {}
     for name, fn in (("RC", design_rc), ("SDH", design_sdh), ("MJC", design_mjc)):
-        d, err = _safe(fn, params)
+        d, err = _safe(fn, params, plants)
         if d is None:
             failures[name] = err
         else:
             designs[name] = d
-    norms_printed, levels_printed = _printed_gain_figures(plants, Q)
+    norms_printed, levels_printed = _printed_gain_figures(plants, system)
     results = {
         "designs": {n: {"gamma_opt": d.gamma_opt, "gamma_design": d.gamma_design, "K": {m: np.ravel(d.K[m]) for m in MODES}} for n, d in designs.items()},
         "design_failures": failures,
@@ -177,7 +177,7 @@ def evaluate_reading(spec: ReadingSpec, base: Parameters | None = None) -> dict:
         "simulation": {},
     }
     for n, d in designs.items():
-        lev, err = _safe(stochastic_level, plants, [d.K[m] for m in MODES], Q)
+        lev, err = (d.synthesis.gains_level, None) if n != "SDH" else _safe(stochastic_level, system, [d.K[m] for m in MODES])
         results["stochastic_level"][n] = lev.value if lev is not None else err
     for label, gains in (("designs", {n: d.K for n, d in designs.items()}), ("published_gains", published.PRINTED_GAINS)):
         sims = {}
@@ -186,17 +186,22 @@ def evaluate_reading(spec: ReadingSpec, base: Parameters | None = None) -> dict:
             sims[n] = metrics(params, response) if response is not None else err
         results["simulation"][label] = sims
     report = REPORTS[spec.report]
-    # the optimal levels themselves: LMI (6), each certified in numpy by solve_lmi6, whether or not
-    # the full design (gains at the back-off, second methods) went through
+    # the optimal levels themselves, each bracketed by two proofs, whether or not the full design
+    # (gains at the back-off, second methods) went through
     optima, optimum_failures = {}, {}
     for pid, args in (
-        ("gamma_opt.RC", (plants, None, True)),
-        ("gamma_opt.SDH.folded", ([plants[0]], None, False)),
-        ("gamma_opt.SDH.open", ([plants[1]], None, False)),
-        ("gamma_opt.MJC", (plants, Q, False)),
+        ("gamma_opt.RC", (system, True)),
+        ("gamma_opt.SDH.folded", (JumpSystem.from_plants([plants[0]], [[0.0]]), False)),
+        ("gamma_opt.SDH.open", (JumpSystem.from_plants([plants[1]], [[0.0]]), False)),
+        ("gamma_opt.MJC", (system, False)),
     ):
-        sol, err = _safe(lambda a=args: solve_lmi6(a[0], Q=a[1], common=a[2]))
-        optima[pid] = sol.gamma if sol is not None else None
+        name, *mode = pid.split(".")[1:]
+        if name in designs:  # the design bracketed this optimum already
+            g = designs[name].gamma_opt
+            optima[pid] = g[mode[0]] if mode else g
+            continue
+        opt, err = _safe(lambda a=args: optimal_level(a[0], common=a[1], lmi6=False))
+        optima[pid] = opt.gamma if opt is not None else None
         if err:
             optimum_failures[pid] = err
     results["gamma_opt"] = optima
@@ -319,17 +324,16 @@ def free_fit(base: Parameters | None = None) -> dict:
     except np.linalg.LinAlgError:
         sigma_rel = np.full(len(theta0), float("inf"))
     fitted_plants = _plants_with_outputs(params, sol.x)
-    Q = params.Q_effective
+    fitted = jump_system(params, fitted_plants)
     predicted = {}
     for pid in PREDICTED:
-        if pid == "gamma_opt.RC":
-            v, err = _safe(lambda: solve_lmi6(fitted_plants, common=True).gamma)
-        elif pid == "gamma_opt.MJC":
-            v, err = _safe(lambda: solve_lmi6(fitted_plants, Q=Q).gamma)
+        if pid in ("gamma_opt.RC", "gamma_opt.MJC"):
+            opt, err = _safe(lambda pid=pid: optimal_level(fitted, common=pid == "gamma_opt.RC", lmi6=False))
+            v = opt.gamma if opt is not None else None
         else:
             name = pid.split(".")[1]
             K = [np.array(published.PRINTED_GAINS[name][m]) for m in MODES]
-            lev, err = _safe(stochastic_level, fitted_plants, K, Q)
+            lev, err = _safe(stochastic_level, fitted, K)
             v = lev.value if lev is not None else None
         pub = published.RESULTS[pid].value
         predicted[pid] = {

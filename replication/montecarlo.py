@@ -30,9 +30,9 @@ What is computed
   ``m_i = E[x 1{theta=i}]``, ``M_i = E[x x^T 1{theta=i}]`` (the validation).
 * :func:`energy_gain`: the energy gain of the mode-adapted worst-case
   disturbance against the stochastic bounded-real-lemma level of Sec. IV.A
-  (:func:`bound_level`: :func:`replication.stochastic.stochastic_level`,
-  bracketed by the coupled Riccati equations), with the exact value of the
-  same ratio beside the estimate.
+  (:func:`bound_level`: :func:`replication.mjls.attenuation_level`,
+  bracketed by two exact proofs), with the exact value of the same ratio
+  beside the estimate.
 * :func:`random_deployment`: the scenario of Sec. IV.B with the deployment
   instant drawn from the chain.
 * :func:`montecarlo`: all of it, JSON-ready, deterministic for a seed.
@@ -56,14 +56,14 @@ from scipy.linalg import expm
 
 from .augmentation import DEG, AugmentedPlant, augmented_plant, augmented_plants
 from .deterministic import closed_loop_norm
-from .errors import ConfigError, SolverFailure, VerificationError, report
+from .errors import ConfigError, VerificationError, report
 from .markov import validate_rate_matrix
+from .mjls import JumpSystem, attenuation_level
+from .mjls.analysis import brl_riccati
 from .parameters import MODES, Parameters, load_config
-from .riccati import coupled_riccati
 from .simulation import STEP as SIMULATION_STEP
 from .simulation import WINDOW_SUBSTEPS, deployment_fraction, exogenous_input, initial_state
-from .stochastic import stochastic_level
-from .theorem import _gain, closed_loop
+from .theorem import as_gain, closed_loop
 
 __all__ = [
     "DEFAULT_HORIZON",
@@ -83,9 +83,7 @@ __all__ = [
     "exact_second_moments",
     "continuous_moments",
     "coupled_lyapunov",
-    "analysis_riccati",
     "worst_case_feedback",
-    "riccati_level",
     "bound_level",
     "moment_rate",
     "choose_eps",
@@ -134,18 +132,6 @@ FLUSH_RELATIVE = 1e-120
 QUANTILES = (0.05, 0.5, 0.95)
 """Quantiles of the random-deployment scenario."""
 
-RICCATI_RTOL = 1e-8
-"""Convergence of the coupled-Riccati iteration. Measured: for RC the iteration stalls at a relative change of
-1.3e-9 (the accuracy of ``solve_continuous_are`` on its stiff loop), so the package default 1e-12 is never met
-and the iteration would report "no solution" after 2000 sweeps; the result is checked by its residual instead."""
-
-RICCATI_RESIDUAL = 1e-6
-"""Largest relative residual of the coupled AREs accepted for a worst-case feedback."""
-
-LEVEL_BRACKET = 1e-3
-"""The level is checked by the coupled AREs: solvable at ``level (1 + 1e-3)``, not at ``level (1 - 1e-3)``."""
-
-
 # --------------------------------------------------------------------------------------------
 # input checks
 
@@ -193,7 +179,7 @@ def _gains(gains, plants) -> list[np.ndarray]:
         gains = [gains[m] for m in MODES]
     if len(gains) != len(plants):
         raise ConfigError(f"gains: one gain per mode is needed ({len(plants)}), got {len(gains)}")
-    return [_gain(k, p) for k, p in zip(gains, plants)]
+    return [as_gain(k, p) for k, p in zip(gains, plants)]
 
 
 def _plants(plants) -> list[AugmentedPlant]:
@@ -1030,40 +1016,12 @@ def ratio_estimate(z_energy, w_energy) -> GainEstimate:
     return GainEstimate(float(np.sqrt(R)), float(se_R / (2 * np.sqrt(R))) if R > 0 else 0.0)
 
 
-def analysis_riccati(plants, gains, Q, gamma: float) -> list | None:
-    """Verified stabilizing solution ``X_i`` of the analysis coupled AREs at ``gamma``, or ``None``.
-
-    ``A~_i^T X_i + X_i A~_i + gamma^-2 X_i G G^T X_i + C_i^T C_i + sum_{j != i} q_ij X_j = 0``
-    (``A~_i = A_i + B K_i + q_ii/2 I``, ``C_i = L + D K_i``), by
-    :func:`replication.riccati.coupled_riccati` at :data:`RICCATI_RTOL`;
-    accepted only if the residual is below :data:`RICCATI_RESIDUAL`
-    (relative), every ``X_i`` is positive semidefinite and the worst-case
-    loop ``A_i + B K_i + gamma^-2 G G^T X_i`` is mean-square stable.
-    """
-    plants = _plants(plants)
-    K = _gains(gains, plants)
-    Qa = validate_rate_matrix(Q)
-    X = coupled_riccati(plants, Qa, gamma, K, max_iter=400, rtol=RICCATI_RTOL)
-    if X is None:
-        return None
-    A = [p.A + p.B @ k for p, k in zip(plants, K)]
-    C = [p.L + p.D @ k for p, k in zip(plants, K)]
-    for i, p in enumerate(plants):
-        R = A[i].T @ X[i] + X[i] @ A[i] + sum(Qa[i, j] * X[j] for j in range(2)) + X[i] @ p.G @ p.G.T @ X[i] / gamma**2 + C[i].T @ C[i]
-        scale = max(np.abs(A[i].T @ X[i]).max(), np.abs(C[i].T @ C[i]).max(), 1e-300)
-        if np.abs(R).max() > RICCATI_RESIDUAL * scale or np.min(np.linalg.eigvalsh(X[i])) < -1e-9 * np.abs(X[i]).max():
-            return None
-    wc = [a + p.G @ p.G.T @ Xi / gamma**2 for a, p, Xi in zip(A, plants, X)]
-    if moment_rate(wc, Qa, 2) >= 0:
-        return None
-    return X
-
-
 def worst_case_feedback(plants, gains, Q, gamma: float) -> tuple[list, list]:
     """``F_i = gamma^-2 G^T X_i`` from the stabilizing solution of the analysis coupled AREs at ``gamma``.
 
     ``X_i`` solves ``A_i^T X_i + X_i A_i + sum_j q_ij X_j + gamma^-2 X_i G G^T X_i + C_i^T C_i = 0``
-    (:func:`analysis_riccati`; ``A_i, C_i`` of Eq. (3)). Returns ``(F, X)``.
+    (:func:`replication.mjls.analysis.brl_riccati`: Newton's method, residual, ``X_i >= 0`` and
+    the worst-case loop mean-square stable, all checked; ``A_i, C_i`` of Eq. (3)). Returns ``(F, X)``.
 
     Raises
     ------
@@ -1071,61 +1029,29 @@ def worst_case_feedback(plants, gains, Q, gamma: float) -> tuple[list, list]:
         If ``gamma`` is not above the level (no verified stabilizing solution).
     """
     plants = _plants(plants)
-    X = analysis_riccati(plants, gains, Q, gamma)
+    X = brl_riccati(JumpSystem.from_plants(plants, validate_rate_matrix(Q)), _gains(gains, plants), gamma)
     if X is None:
         raise VerificationError(f"worst_case_feedback: the coupled Riccati equations have no verified stabilizing solution at gamma = {gamma:.8g} (at or below the level?)")
     return [p.G.T @ Xi / gamma**2 for p, Xi in zip(plants, X)], X
 
 
-def riccati_level(plants, gains, Q, rtol: float = 1e-6) -> float:
-    """The level by bisection on the analysis coupled AREs (:func:`analysis_riccati`): an SDP-free second route."""
-    plants = _plants(plants)
-    K = _gains(gains, plants)
-
-    def ok(g):
-        return analysis_riccati(plants, K, Q, g) is not None
-
-    hi = 1.0
-    while not ok(hi):
-        hi *= 2.0
-        if hi > 1e12:
-            raise VerificationError("riccati_level: no achievable level below 1e12 (not mean-square stable?)")
-    lo = hi / 2.0
-    while ok(lo) and lo > 1e-12:
-        hi, lo = lo, lo / 2.0
-    while hi - lo > rtol * hi:
-        mid = 0.5 * (lo + hi)
-        hi, lo = (mid, lo) if ok(mid) else (hi, mid)
-    return hi
-
-
 def bound_level(plants, gains, Q) -> dict:
-    """The lemma's level of the gains, with its check by the coupled AREs.
+    """The lemma's level of the gains, bracketed by two exact proofs.
 
-    ``value``: :func:`replication.stochastic.stochastic_level` (the SDP of
-    Eq. (4), certified in numpy), or, if that solve fails, the bisection of
-    :func:`riccati_level` (``method`` says which). ``bracket``: the coupled
-    AREs are solvable at ``value (1 + LEVEL_BRACKET)`` and not at
-    ``value (1 - LEVEL_BRACKET)``.
+    :func:`replication.mjls.attenuation_level`: ``value`` is certified (a certificate of Eq. (4)),
+    ``lower`` proven (a Farkas certificate), both checked in exact arithmetic; ``bracket`` is
+    ``[lower, value]`` and ``method`` names the proofs.
 
     Raises
     ------
     VerificationError
-        If the two routes disagree (the bracket fails).
+        If the jump closed loop is not mean-square stable (infinite level).
     """
     plants = _plants(plants)
-    K = _gains(gains, plants)
-    try:
-        value, method = stochastic_level(plants, K, Q).value, "SDP of Eq. (4) (stochastic_level), certified"
-    except (SolverFailure, VerificationError):
-        value, method = riccati_level(plants, K, Q), "bisection of the analysis coupled AREs (the SDP failed)"
-    if not math.isfinite(value):
+    lev = attenuation_level(JumpSystem.from_plants(plants, validate_rate_matrix(Q)), _gains(gains, plants), strict=False)
+    if not lev.mean_square_stable:
         raise VerificationError("bound_level: the jump closed loop is not mean-square stable (infinite level)")
-    above = analysis_riccati(plants, K, Q, value * (1 + LEVEL_BRACKET)) is not None
-    below = analysis_riccati(plants, K, Q, value * (1 - LEVEL_BRACKET)) is not None
-    if not above or below:
-        raise VerificationError(f"bound_level: the coupled AREs do not bracket the level {value:.8g} to {LEVEL_BRACKET:g} (solvable above: {above}, below: {below})")
-    return {"value": float(value), "method": method, "bracket": [value * (1 - LEVEL_BRACKET), value * (1 + LEVEL_BRACKET)]}
+    return {"value": float(lev.value), "lower": float(lev.lower), "method": f"{lev.proofs['upper']} / {lev.proofs['lower']}", "bracket": [float(lev.lower), float(lev.value)]}
 
 
 def _tail_costs(plants, K, Qa, F) -> tuple[list, list]:

@@ -1,7 +1,10 @@
 """The whole replication, stage by stage: everything ``results.json`` holds.
 
 :func:`compute` runs the stages in the Note's order and returns the results
-(JSON-ready, no figures) with the time of each stage.
+(JSON-ready, no figures) with the time of each stage. Every optimum and every
+stochastic level is a bracket between two proofs checked in exact arithmetic:
+``results["bounds"]`` holds both ends and the name of each proof, and the
+``verification`` entries of kind ``bracket`` hold the same with the width.
 """
 
 from __future__ import annotations
@@ -14,14 +17,14 @@ import numpy as np
 
 from . import published
 from .augmentation import augmented_plants
-from .design import BACKOFF, design_mjc, design_rc, design_sdh
+from .design import BACKOFF, design_mjc, design_rc, design_sdh, jump_system
 from .deterministic import closed_loop_norm
 from .markov import transition_probabilities
 from .parameters import MODES, Parameters
 from .plant import open_loop_poles
 from .simulation import duration_study
-from .stochastic import CERT_RTOL, stochastic_level
-from .verification import agreement, bound
+from .stochastic import LEVEL_RTOL, comparison, stochastic_level
+from .verification import agreement, bracket
 
 __all__ = ["compute", "DESIGNS", "jsonable"]
 
@@ -83,10 +86,15 @@ def _norms(plants, gains: dict, what: str, checks: list) -> dict:
     return out
 
 
-def _level(plants, gains: dict, Q, what: str, checks: list) -> float:
-    level = stochastic_level(plants, [gains[m] for m in MODES], Q)
+def _bounds(value, lower, proofs) -> dict:
+    return {"upper": value, "lower": lower, "upper_proof": proofs["upper"], "lower_proof": proofs["lower"]}
+
+
+def _level(level, what: str, checks: list, bounds: dict) -> float:
+    """Record a level's bracket (a verification entry and its bounds); return its certified value."""
     if level.mean_square_stable:
-        checks.append(bound(what, f"max eigenvalue of Eq. (4) with the certificate X_i at level (1 + {CERT_RTOL:.0e})", level.certificate_max_eig, "negative definite", 0.0))
+        checks.append(bracket(what, level.value, level.lower, level.proofs, LEVEL_RTOL))
+    bounds[what] = _bounds(level.value, level.lower, level.proofs)
     return level.value
 
 
@@ -115,25 +123,32 @@ def compute(params: Parameters, progress=print, printed_gain_simulations: bool =
         t = np.linspace(0.0, 10.0, 101)
         P = transition_probabilities(params.Q, t)
         results["markov"] = {"Q": params.Q, "t": t, "P11": P[:, 0, 0], "P12": P[:, 0, 1]}
-    designs = {}
+    designs, bounds = {}, {}
     for name, fn in (("RC", design_rc), ("SDH", design_sdh), ("MJC", design_mjc)):
         with stage(f"design {name} (IV)"):
-            designs[name] = fn(params)
+            designs[name] = fn(params, plants)
             checks += designs[name].verification
-    results["designs"] = {name: {"gamma_opt": d.gamma_opt, "gamma_design": d.gamma_design, "K": {m: np.ravel(d.K[m]) for m in MODES}} for name, d in designs.items()}
+    for c in checks:
+        if c["kind"] == "bracket":
+            bounds[c["quantity"]] = _bounds(c["value"], c["check_value"][0], {"upper": c["method"], "lower": c["check_method"]})
+    results["designs"] = {name: {"gamma_opt": d.gamma_opt, "gamma_lower": d.gamma_lower, "gamma_design": d.gamma_design, "K": {m: np.ravel(d.K[m]) for m in MODES}} for name, d in designs.items()}
     gains = {name: {m: np.ravel(d.K[m]) for m in MODES} for name, d in designs.items()}
     printed = {name: {m: np.array(published.PRINTED_GAINS[name][m]) for m in MODES} for name in DESIGNS}
     with stage("deterministic comparison (IV.A)"):
         results["deterministic_hinf"] = {name: _norms(plants, gains[name], f"deterministic_hinf.{name}", checks) for name in DESIGNS}
         printed_hinf = {name: _norms(plants, printed[name], f"published_gains.deterministic_hinf.{name}", checks) for name in DESIGNS}
     with stage("stochastic comparison (IV.A)"):
-        Q = params.Q_effective
-        results["stochastic_level"] = {name: _level(plants, gains[name], Q, f"stochastic_level.{name}", checks) for name in DESIGNS}
-        printed_level = {name: _level(plants, printed[name], Q, f"published_gains.stochastic_level.{name}", checks) for name in DESIGNS}
+        system = jump_system(params, plants)
+        # the levels of the RC and MJC gains were certified by their syntheses; SDH's two gains meet here first
+        levels = {"RC": designs["RC"].synthesis.gains_level, "SDH": stochastic_level(system, [gains["SDH"][m] for m in MODES]), "MJC": designs["MJC"].synthesis.gains_level}
+        results["stochastic_level"] = {name: _level(levels[name], f"stochastic_level.{name}", checks, bounds) for name in DESIGNS}
+        printed_levels = comparison(system, {name: [printed[name][m] for m in MODES] for name in DESIGNS})
+        printed_level = {name: _level(printed_levels[name], f"published_gains.stochastic_level.{name}", checks, bounds) for name in DESIGNS}
     results["published_gains"] = {"K": printed, "deterministic_hinf": printed_hinf, "stochastic_level": printed_level}
     with stage("simulations (IV.B)"):
         results["simulation"] = {"durations": duration_study(params, gains), "nominal_duration": params.duration}
         if printed_gain_simulations:
             results["published_gains"]["simulation"] = {"durations": duration_study(params, printed)}
     results["verification"] = checks
+    results["bounds"] = bounds
     return results, stage.times

@@ -26,7 +26,20 @@ from scipy.linalg import matrix_balance
 from .augmentation import AugmentedPlant
 from .errors import SolverFailure
 
-__all__ = ["MARGIN", "MARGIN_LADDER", "solve_with_margins", "SOLVERS", "state_scaling", "scale_plant", "strictly_negative", "check_symmetric", "solve", "installed_solvers"]
+__all__ = [
+    "MULTIPRECISION",
+    "multiprecision_available",
+    "MARGIN",
+    "MARGIN_LADDER",
+    "solve_with_margins",
+    "SOLVERS",
+    "state_scaling",
+    "scale_plant",
+    "strictly_negative",
+    "check_symmetric",
+    "solve",
+    "installed_solvers",
+]
 
 # Clarabel's rare Rust panics are caught as solver failures (see solve); their backtraces are noise.
 os.environ["RUST_BACKTRACE"] = "0"
@@ -46,7 +59,13 @@ _SOLVER_OPTIONS = {
     # default ends `optimal_inaccurate` (measured on random 3-state plants: 3 in 300)
     "CLARABEL": ({}, {"static_regularization_constant": 1e-7}),
     "SCS": ({"eps_abs": 1e-9, "eps_rel": 1e-9, "max_iters": 60000},),
+    # SDPA-GMP (sdpa-multiprecision): 64-bit mantissas, solutions accurate to about 1e-13, for
+    # certificate candidates whose exact check needs more than Clarabel's 1e-9 (stiff closed loops)
+    "SDPA": ({"epsilonStar": 1e-13, "epsilonDash": 1e-13, "mpfPrecision": 64, "maxIteration": 100},),
 }
+
+MULTIPRECISION = "SDPA"
+"""The multiprecision solver tried for a candidate certificate when Clarabel's is not accurate enough."""
 
 
 def installed_solvers() -> tuple[str, ...]:
@@ -56,6 +75,11 @@ def installed_solvers() -> tuple[str, ...]:
     as a silent fallback at tight tolerance it costs seconds and rarely helps (measured).
     """
     return tuple(s for s in SOLVERS[:1] if s in cp.installed_solvers())
+
+
+def multiprecision_available() -> bool:
+    """Whether the multiprecision solver (:data:`MULTIPRECISION`, package ``sdpa-multiprecision``) is installed."""
+    return MULTIPRECISION in cp.installed_solvers()
 
 
 def state_scaling(matrices) -> np.ndarray:

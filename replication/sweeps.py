@@ -8,9 +8,9 @@ each certified twice:
   every mode's LMI (6) (:func:`replication.theorem.lmi6_blocks` on the point's
   own augmented plant) is negative and ``S_i > 0``;
 * a second method: SDH against the Riccati/Hamiltonian bisection
-  (:func:`replication.riccati.sdh_riccati_gamma`) to ``1e-4``; MJC against the
-  coupled Riccati equations, solvable at ``gamma_opt (1 + 1e-4)`` and not at
-  ``gamma_opt (1 - 1e-4)`` (:func:`replication.riccati.coupled_riccati`); RC
+  (:func:`replication.riccati.sdh_riccati_gamma`) to ``1e-4``; MJC inside the
+  bracket of two exact proofs of :func:`replication.mjls.optimal_level`
+  (to ``1e-4``); RC
   (no independent optimum exists) the bound ``RC >= max(SDH)`` that a common
   ``S`` implies.
 
@@ -118,10 +118,11 @@ import scipy.sparse as sp
 
 from .augmentation import AugmentedPlant, augmented_plants, control_weight
 from .errors import ConfigError, InfeasibleError, SolverFailure
+from .mjls import JumpSystem, optimal_level
 from .parameters import MODES, Parameters, default_parameters
-from .riccati import coupled_riccati, coupled_riccati_gamma, sdh_riccati_gamma
+from .riccati import sdh_riccati_gamma
 from .sdp import MARGIN, MARGIN_LADDER, check_symmetric, scale_plant, solve_with_margins, state_scaling, strictly_negative
-from .theorem import TheoremSolution, _couplings, lmi6_blocks, null_space_bases, solution_from_values, solve_lmi6
+from .theorem import TheoremSolution, coupling_pairs, lmi6_blocks, null_space_bases, solution_from_values, solve_lmi6
 
 __all__ = ["PARAMS", "RANGES", "BACKENDS", "ROUTES", "GAMMA_RTOL", "grid", "variant", "CompiledLMI6", "StructuredLMI6", "sweep", "limits", "figure", "add_parser", "main"]
 
@@ -225,7 +226,7 @@ def _solution(coords, S_vals, Qa, level: float, solver: str, used: float, Tc: np
 def _certified(coords, S_vals, Qa, level: float) -> bool:
     if not (np.isfinite(level) and level > 0):
         return False
-    eigs = [float(np.max(np.linalg.eigvalsh(np.block(lmi6_blocks(p, S_vals[i], _couplings(Qa, i, S_vals), 1.0 / level**2, 0.0 if Qa is None else Qa[i, i]))))) for i, p in enumerate(coords)]
+    eigs = [float(np.max(np.linalg.eigvalsh(np.block(lmi6_blocks(p, S_vals[i], coupling_pairs(Qa, i, S_vals), 1.0 / level**2, 0.0 if Qa is None else Qa[i, i]))))) for i, p in enumerate(coords)]
     return max(eigs) < 0 and min(float(np.min(np.linalg.eigvalsh(S))) for S in S_vals) > 0
 
 
@@ -645,15 +646,18 @@ def _mjc(route: str, plants, Q, structured: dict | None) -> tuple[float | None, 
         checks.update(error=err, certificate={"passed": False}, bracket={"passed": False})
         return None, checks
     g = sol.gamma
-    above = coupled_riccati(plants, Q, g * (1 + GAMMA_RTOL)) is not None
-    below = coupled_riccati(plants, Q, g * (1 - GAMMA_RTOL)) is not None
     checks["certificate"] = _certificate(sol)
+    try:
+        opt = optimal_level(JumpSystem.from_plants(plants, Q), lmi6=False)
+        lo, hi = opt.gamma_lower, opt.gamma
+    except (SolverFailure, InfeasibleError) as exc:
+        lo, hi, checks["bracket_error"] = float("nan"), float("nan"), str(exc)
     checks["bracket"] = {
-        "method": "coupled Riccati equations: solvable at gamma (1 + 1e-4), not at gamma (1 - 1e-4)",
-        "solvable_above": bool(above),
-        "solvable_below": bool(below),
+        "method": "the optimum bracketed by two exact proofs (replication.mjls.optimal_level); the SDP's value must lie in it",
+        "lower": float(lo),
+        "upper": float(hi),
         "tolerance": GAMMA_RTOL,
-        "passed": bool(above and not below),
+        "passed": bool(lo * (1 - GAMMA_RTOL) <= g <= hi * (1 + GAMMA_RTOL)),
     }
     return float(g), checks
 
@@ -915,7 +919,7 @@ def limits(result: dict, base: Parameters | None = None) -> dict:
         q12, q21 = base.Q[0][1], base.Q[1][0]
         if param == "q12":
             Q0 = np.array([[0.0, 0.0], [q21, -q21]])
-            lim0 = coupled_riccati_gamma(plants, Q0, rtol=1e-8)
+            lim0 = optimal_level(JumpSystem.from_plants(plants, Q0), lmi6=False).gamma
             out["q12 -> infinity"] = {
                 "statement": "instant deployment: X_1 -> X_2 and the q21 terms cancel, so MJC -> SDH_open (any q21)",
                 "limit": float(sdh["open"]),
@@ -930,7 +934,7 @@ def limits(result: dict, base: Parameters | None = None) -> dict:
             }
         else:
             Q0 = np.array([[-q12, q12], [0.0, 0.0]])
-            lim0 = coupled_riccati_gamma(plants, Q0, rtol=1e-8)
+            lim0 = optimal_level(JumpSystem.from_plants(plants, Q0), lmi6=False).gamma
             out["q21 -> 0"] = {
                 "statement": "open wing absorbing: X_2 solves the open ARE, mode 1 sees q12 X_2; MJC -> gamma_MJC(q21 = 0) >= SDH_open",
                 "limit": float(lim0),

@@ -44,6 +44,9 @@ from .sdp import MARGIN, MARGIN_LADDER, check_symmetric, scale_plant, solve_with
 
 __all__ = [
     "closed_loop",
+    "as_gain",
+    "coupling_pairs",
+    "brl4_blocks",
     "null_space_bases",
     "lmi6_blocks",
     "brl4_matrix",
@@ -61,18 +64,40 @@ def closed_loop(plant: AugmentedPlant, K) -> control.StateSpace:
     Parameters
     ----------
     plant : AugmentedPlant
-    K : array_like, shape (1, 4) or (4,)
+    K : array_like, shape (m, n)
         State-feedback gain, ``u = K x``.
     """
-    K = _gain(K, plant)
-    return control.ss(plant.A + plant.B @ K, plant.G, plant.L + plant.D @ K, np.zeros((plant.L.shape[0], plant.G.shape[1])))
+    K = as_gain(K, plant)
+    A, B, G, L, D = plant
+    return control.ss(A + B @ K, G, L + D @ K, np.zeros((L.shape[0], G.shape[1])))
 
 
-def _gain(K, plant: AugmentedPlant) -> np.ndarray:
-    K = np.asarray(K, dtype=float)
-    n, m = plant.A.shape[0], plant.B.shape[1]
-    if K.size != m * n:
-        raise ConfigError(f"K: a gain must have {m * n} entries (u = K x, x = [V_w q delta_e xi]), got shape {K.shape}")
+def as_gain(K, plant) -> np.ndarray:
+    """A state-feedback gain ``u = K x`` of one mode as a finite ``(m, n)`` array.
+
+    Parameters
+    ----------
+    K : array_like
+        ``m n`` entries (a row vector is accepted for one input).
+    plant : AugmentedPlant or any ``(A, B, G, L, D)`` tuple
+        The mode (gives ``n`` and ``m``).
+
+    Returns
+    -------
+    numpy.ndarray, shape (m, n)
+
+    Raises
+    ------
+    ConfigError
+        Named ``K``: wrong number of entries or a non-finite entry.
+    """
+    try:
+        K = np.asarray(K, dtype=float)
+    except (TypeError, ValueError):
+        raise ConfigError(f"K: a gain must be an array of numbers, got {type(K).__name__}") from None
+    n, m = plant[0].shape[0], plant[1].shape[1]
+    if K.size != m * n or (K.ndim == 2 and K.shape not in ((m, n), (1, m * n))):
+        raise ConfigError(f"K: a gain must be an array of shape ({m}, {n}) (u = K x), got shape {K.shape}")
     K = K.reshape(m, n)
     if not np.all(np.isfinite(K)):
         raise ConfigError("K: gain entries must be finite")
@@ -81,8 +106,9 @@ def _gain(K, plant: AugmentedPlant) -> np.ndarray:
 
 def null_space_bases(plant: AugmentedPlant) -> tuple[np.ndarray, np.ndarray]:
     """Orthonormal basis ``[W_1; W_2]`` of the null space of ``[B^T D^T]`` (Sec. III)."""
-    W = null_space(np.hstack([plant.B.T, plant.D.T]))
-    n = plant.A.shape[0]
+    A, B, _, _, D = plant
+    W = null_space(np.hstack([B.T, D.T]))
+    n = A.shape[0]
     return W[:n], W[n:]
 
 
@@ -123,26 +149,52 @@ def lmi6_blocks(plant: AugmentedPlant, S_i, couplings, eta, q_ii: float) -> list
     return rows
 
 
-def brl4_matrix(plant: AugmentedPlant, K, X_i, couplings, gamma: float, q_ii: float) -> np.ndarray:
+def brl4_blocks(plant, K, X_i, couplings, gamma2_eye, q_ii: float) -> list[list]:
+    """The blocks of the bounded real lemma (4) for mode ``i``, on numpy or exact matrices.
+
+    ``[[A_cl^T X_i + X_i A_cl + q_ii X_i + sum_j q_ij X_j + C_cl^T C_cl, X_i G], [G^T X_i, -gamma^2 I]]``
+    with ``A_cl = A + B K``, ``C_cl = L + D K`` (Eq. (3)). The operations are ``@``, ``+``,
+    ``*`` and ``.T``, so the same formula is evaluated in floating point
+    (:func:`brl4_matrix`) and in exact arithmetic (:mod:`replication.numerics.certificates`).
+
+    Parameters
+    ----------
+    plant : ``(A, B, G, L, D)`` of mode ``i``, numpy arrays or exact matrices
+    K : ``(m, n)`` gain, same kind
+    X_i : ``(n, n)`` Lyapunov variable, same kind
+    couplings : sequence of ``(q_ij, X_j)``, ``j != i``
+    gamma2_eye : ``gamma^2 I_q``, same kind
+    q_ii : float
+        Diagonal rate of mode ``i``, 1/s.
+    """
+    A, B, G, L, D = plant
+    Acl = A + B @ K
+    Ccl = L + D @ K
+    top = Acl.T @ X_i + X_i @ Acl + Ccl.T @ Ccl
+    if q_ii != 0:
+        top = top + q_ii * X_i
+    for q, X_j in couplings:
+        top = top + q * X_j
+    XG = X_i @ G
+    return [[top, XG], [XG.T, -gamma2_eye]]
+
+
+def brl4_matrix(plant, K, X_i, couplings, gamma: float, q_ii: float) -> np.ndarray:
     """Left-hand side of the bounded real lemma (4) for mode ``i`` (numpy).
 
     ``[[A_cl^T X_i + X_i A_cl + sum_j q_ij X_j + C_cl^T C_cl, X_i G], [G^T X_i, -gamma^2 I]]``
     with ``A_cl = A + B K``, ``C_cl = L + D K`` and ``couplings`` the pairs
-    ``(q_ij, X_j)``, ``j != i``. Negative definite iff mode ``i``'s
+    ``(q_ij, X_j)``, ``j != i`` (:func:`brl4_blocks`). Negative definite iff mode ``i``'s
     inequality of (4) holds.
     """
-    K = _gain(K, plant)
-    Acl = plant.A + plant.B @ K
-    Ccl = plant.L + plant.D @ K
-    top = Acl.T @ X_i + X_i @ Acl + q_ii * X_i + Ccl.T @ Ccl + sum((q * X_j for q, X_j in couplings), np.zeros_like(X_i))
-    m = plant.G.shape[1]
-    return np.block([[top, X_i @ plant.G], [plant.G.T @ X_i, -(gamma**2) * np.eye(m)]])
+    K = as_gain(K, plant)
+    return np.block(brl4_blocks(plant, K, np.asarray(X_i, dtype=float), couplings, gamma**2 * np.eye(plant[2].shape[1]), q_ii))
 
 
 def central_gain(plant: AugmentedPlant, S) -> np.ndarray:
-    """Gain from LMI (5): ``K = -R^{-1} B^T S^{-1}`` with ``R = D^T D``, shape (1, n)."""
+    """Gain from LMI (5): ``K = -R^{-1} B^T S^{-1}`` with ``R = D^T D``, shape (m, n)."""
     R = control_weight(plant)
-    return -np.linalg.solve(R, plant.B.T @ np.linalg.inv(S))
+    return -np.linalg.solve(R, plant[1].T @ np.linalg.inv(S))
 
 
 class TheoremSolution(NamedTuple):
@@ -178,7 +230,8 @@ class TheoremSolution(NamedTuple):
     S_min_eig: float
 
 
-def _couplings(Q, i, values):
+def coupling_pairs(Q, i, values):
+    """The pairs ``(q_ij, values[j])`` for the modes ``j != i`` with ``q_ij > 0`` (none if ``Q`` is ``None``)."""
     if Q is None:
         return []
     return [(Q[i, j], values[j]) for j in range(len(values)) if j != i and Q[i, j] > 0]
@@ -283,7 +336,7 @@ def _solve_lmi6_in(plants, T, Qa, common, gamma, margin, what, solvers, ladder=M
     blocks, constraints = [], []
     for i, p in enumerate(scaled):
         q_ii = 0.0 if Qa is None else Qa[i, i]
-        M = cp.bmat(lmi6_blocks(p, S_vars[i], _couplings(Qa, i, S_vars), eta, q_ii))
+        M = cp.bmat(lmi6_blocks(p, S_vars[i], coupling_pairs(Qa, i, S_vars), eta, q_ii))
         blocks.append(M)
         constraints.append(strictly_negative(M, eps))
     constraints += [S >> eps * np.eye(n) for S in dict.fromkeys(S_vars)]
@@ -297,7 +350,7 @@ def _solve_lmi6_in(plants, T, Qa, common, gamma, margin, what, solvers, ladder=M
     def values():
         level = float(1.0 / np.sqrt(eta.value)) if gamma is None else float(gamma)
         S_s = [np.asarray((S.value + S.value.T) / 2) for S in S_vars]
-        lmi_eigs = [float(np.max(np.linalg.eigvalsh(np.block(lmi6_blocks(p, S_s[i], _couplings(Qa, i, S_s), 1.0 / level**2, 0.0 if Qa is None else Qa[i, i]))))) for i, p in enumerate(scaled)]
+        lmi_eigs = [float(np.max(np.linalg.eigvalsh(np.block(lmi6_blocks(p, S_s[i], coupling_pairs(Qa, i, S_s), 1.0 / level**2, 0.0 if Qa is None else Qa[i, i]))))) for i, p in enumerate(scaled)]
         return level, S_s, lmi_eigs
 
     def certified() -> bool:
@@ -317,10 +370,10 @@ def solution_from_values(scaled, S_s, Qa, level: float, solver: str, used: float
     Evaluates LMI (6) and Eq. (4) (with the central gains of LMI (5)) in numpy and maps ``S_i`` and
     ``K_i`` back to the original coordinates.
     """
-    lmi_eigs = [float(np.max(np.linalg.eigvalsh(np.block(lmi6_blocks(p, S_s[i], _couplings(Qa, i, S_s), 1.0 / level**2, 0.0 if Qa is None else Qa[i, i]))))) for i, p in enumerate(scaled)]
+    lmi_eigs = [float(np.max(np.linalg.eigvalsh(np.block(lmi6_blocks(p, S_s[i], coupling_pairs(Qa, i, S_s), 1.0 / level**2, 0.0 if Qa is None else Qa[i, i]))))) for i, p in enumerate(scaled)]
     K_s = [central_gain(p, S_s[i]) for i, p in enumerate(scaled)]
     X_s = [np.linalg.inv(S) for S in S_s]
-    brl_eigs = [float(np.max(np.linalg.eigvalsh(brl4_matrix(p, K_s[i], X_s[i], _couplings(Qa, i, X_s), level, 0.0 if Qa is None else Qa[i, i])))) for i, p in enumerate(scaled)]
+    brl_eigs = [float(np.max(np.linalg.eigvalsh(brl4_matrix(p, K_s[i], X_s[i], coupling_pairs(Qa, i, X_s), level, 0.0 if Qa is None else Qa[i, i])))) for i, p in enumerate(scaled)]
     Ti = np.linalg.inv(T)
     return TheoremSolution(
         gamma=level,
@@ -388,7 +441,7 @@ def solve_yw(plants: Sequence[AugmentedPlant], gamma: float, Q=None, common: boo
             [G.T, -(gamma**2) * np.eye(mw), np.zeros((mw, p))],
             [Z, np.zeros((p, mw)), -np.eye(p)],
         ]
-        coupled = _couplings(Qa, i, Yv)
+        coupled = coupling_pairs(Qa, i, Yv)
         for c, (q_ij, _) in enumerate(coupled):
             rows[0].append(np.sqrt(q_ij) * Yv[i])
             rows[1].append(np.zeros((mw, n)))

@@ -13,7 +13,7 @@ import numpy as np
 
 from .errors import VerificationError
 
-__all__ = ["agreement", "bound"]
+__all__ = ["agreement", "bound", "bracket", "within", "estimate_failed"]
 
 
 def agreement(quantity: str, method: str, value, check_method: str, check_value, tolerance: float) -> dict:
@@ -53,3 +53,64 @@ def bound(quantity: str, method: str, value: float, check_method: str, limit: fl
     if not ok:
         raise VerificationError(f"{quantity}: {method} gives {value:.8g}, above the bound {limit:.8g} ({check_method})")
     return entry
+
+
+def bracket(quantity: str, upper: float, lower: float, proofs: dict, tolerance: float) -> dict:
+    """A level between two proofs: ``upper`` achieved, ``lower`` not, ``upper / lower - 1 <= tolerance``.
+
+    ``proofs`` names the proof of each end (``{"upper": ..., "lower": ...}``, as
+    :attr:`replication.mjls.Synthesis.proofs`).
+    """
+    width = upper / lower - 1 if lower > 0 and math.isfinite(upper) else float("inf")
+    entry = {
+        "quantity": quantity,
+        "kind": "bracket",
+        "method": proofs["upper"],
+        "value": upper,
+        "check_method": proofs["lower"],
+        "check_value": [lower, upper],
+        "agreement": width,
+        "tolerance": tolerance,
+        "passed": bool(width <= tolerance),
+    }
+    if not entry["passed"]:
+        raise VerificationError(f"{quantity}: the proven bracket [{lower:.8g}, {upper:.8g}] is {width:.1e} wide, more than {tolerance:.0e}")
+    return entry
+
+
+def within(quantity: str, method: str, value: float, check_method: str, lower: float, upper: float, rtol: float = 1e-9) -> dict:
+    """``value`` (another method's number) must lie in a proven bracket ``[lower, upper]`` (to ``rtol``)."""
+    ok = math.isfinite(value) and lower * (1 - rtol) <= value <= upper * (1 + rtol)
+    entry = {
+        "quantity": quantity,
+        "kind": "within",
+        "method": method,
+        "value": value,
+        "check_method": check_method,
+        "check_value": [lower, upper],
+        "agreement": max(lower - value, value - upper, 0.0) / max(abs(upper), 1e-300),
+        "tolerance": rtol,
+        "passed": bool(ok),
+    }
+    if not ok:
+        raise VerificationError(f"{quantity}: {method} gives {value:.10g}, outside the proven bracket [{lower:.10g}, {upper:.10g}] ({check_method})")
+    return entry
+
+
+def estimate_failed(quantity: str, method: str, reason: str, lower: float, upper: float) -> dict:
+    """A record that one estimating route failed (its status was not ``optimal``): nothing from it is used.
+
+    The quantity is still bracketed by its proofs (``[lower, upper]``); the entry says which route
+    could not be held against them.
+    """
+    return {
+        "quantity": quantity,
+        "kind": "estimate failed",
+        "method": method,
+        "value": reason,
+        "check_method": "the proven bracket, which does not use this route",
+        "check_value": [lower, upper],
+        "agreement": None,
+        "tolerance": None,
+        "passed": True,
+    }

@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 from replication.augmentation import AugmentedPlant
 from replication.deterministic import closed_loop_norm, frequency_sweep_norm, hinf_norm
 from replication.errors import InfeasibleError
-from replication.riccati import coupled_riccati, hinf_riccati, riccati_gain, sdh_riccati_gamma
+from replication.riccati import hinf_riccati, riccati_gain, sdh_riccati_gamma
 from replication.stochastic import stochastic_level
 from replication.theorem import brl4_matrix, closed_loop, solve_lmi6
 
@@ -75,20 +75,23 @@ def test_sdh_optimum_by_two_methods(plants):
         assert ric == pytest.approx(expected, rel=1e-5)
 
 
-def test_coupled_riccati_brackets_the_theorem_optimum(plants, params):
+def test_the_theorem_optimum_lies_in_the_proven_bracket(plants, params):
+    from replication.mjls import JumpSystem, optimal_level
+
     opt = solve_lmi6(plants, Q=params.Q_matrix).gamma
-    assert coupled_riccati(plants, params.Q_matrix, opt * (1 + 1e-4)) is not None
-    assert coupled_riccati(plants, params.Q_matrix, opt * (1 - 1e-4)) is None
+    bracket = optimal_level(JumpSystem.from_plants(plants, params.Q_matrix), lmi6=False)
+    assert bracket.gamma_lower <= opt <= bracket.gamma * (1 + 1e-5)
 
 
-def test_stochastic_level_of_a_single_mode_system_is_its_norm():
-    # with no jumps out of mode 2 started in mode 2 ... use identical modes: the jump is invisible
+def test_stochastic_level_of_identical_modes_is_the_norm():
+    # identical modes: the jump is invisible, so the Markov-jump level of one gain is its H-infinity norm
+    from replication.mjls import JumpSystem
+
     plant = random_plant(7)
     sol = solve_lmi6([plant], gamma=1.1 * solve_lmi6([plant]).gamma)
-    Q = np.array([[-1.0, 1.0], [1.0, -1.0]])
-    level = stochastic_level([plant, plant], [sol.K[0], sol.K[0]], Q)
-    assert level.value == pytest.approx(closed_loop_norm(plant, sol.K[0]).value, rel=2e-4)
-    assert level.certificate_max_eig < 0
+    system = JumpSystem.from_plants([plant, plant], [[-1.0, 1.0], [1.0, -1.0]])
+    level = stochastic_level(system, [sol.K[0], sol.K[0]])
+    assert level.lower <= closed_loop_norm(plant, sol.K[0]).value <= level.value
 
 
 def test_unstable_closed_loop_has_infinite_norm(plants):

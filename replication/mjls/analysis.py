@@ -1,0 +1,193 @@
+"""The Markov-jump bounded-real level of given gains (Eq. (4)), bracketed by two proofs.
+
+The level of mode-dependent gains ``K_i`` is the infimum of the ``gamma`` for
+which the bounded real lemma (4) holds for the closed loop (3) with some
+``X_i > 0``; by the stochastic bounded real lemma it is the H-infinity norm of
+the jump closed loop from ``w`` to ``z`` (over every initial mode, ``x_0 = 0``),
+finite iff the closed loop is mean-square stable.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from ..numerics import certificates as cert
+from ..numerics.newton import continuation, coupled_lyapunov, mean_square_abscissa, newton
+from .bracket import RTOL, BracketError, bracket
+from .provers import EPSILONS, coordinates, prove_lower, prove_upper_by_lmi, walk
+from .system import JumpSystem
+
+__all__ = ["Level", "attenuation_level", "brl_solver", "brl_riccati"]
+
+
+class Level(NamedTuple):
+    """The bounded-real level of gains, between two proofs.
+
+    Attributes
+    ----------
+    value : float
+        Certified upper bound: the gains achieve this level (``inf`` if the jump closed loop
+        is not mean-square stable).
+    lower : float
+        Proven lower bound: the gains do not achieve this level. ``value / lower - 1 <= rtol``.
+    mean_square_stable : bool
+    upper_proof : UpperProof or None
+        The certificate of ``value`` (``X_i`` of Eq. (4)); ``None`` if unstable.
+    lower_proof : LowerProof or None
+        The Farkas certificate of ``lower``; ``None`` if unstable (then the mean-square abscissa
+        is the proof).
+    abscissa : float
+        Mean-square abscissa of the closed loop, 1/s (negative iff mean-square stable).
+    """
+
+    value: float
+    lower: float
+    mean_square_stable: bool
+    upper_proof: cert.UpperProof | None
+    lower_proof: cert.LowerProof | None
+    abscissa: float
+
+    @property
+    def width(self) -> float:
+        """``value / lower - 1`` (0 if not mean-square stable: both infinite)."""
+        return self.value / self.lower - 1.0 if self.mean_square_stable else 0.0
+
+    @property
+    def proofs(self) -> dict:
+        """The names of the proofs behind ``value`` and ``lower`` (for ``results.json``)."""
+        if not self.mean_square_stable:
+            return {"upper": "none (not mean-square stable)", "lower": f"mean-square abscissa {self.abscissa:.3g} >= 0 of the closed loop (numpy eigenvalues)"}
+        return {"upper": f"{self.upper_proof.proof}; found by {self.upper_proof.method}", "lower": f"{self.lower_proof.proof}; found by {self.lower_proof.method}"}
+
+
+def brl_solver(closed, Q):
+    """``make(T)``: Newton on the bounded-real Riccati equations of a closed loop, in coordinates ``T``.
+
+    ``make(T)(gamma, X0, eps)`` solves, in ``x = T x_s``,
+    ``A_i^T X_i + X_i A_i + sum_j q_ij X_j + C_i^T C_i + eps X0_i + gamma^-2 X_i G_i G_i^T X_i = 0``
+    from ``X0``; ``closed`` as :meth:`JumpSystem.closed_loop`.
+    """
+
+    def make(T):
+        data = cert.scale_modes(closed, T)
+        A = [c[0] for c in data]
+        GG = [c[2] @ c[2].T for c in data]
+        P = [c[3].T @ c[3] for c in data]
+
+        def solve(gamma, X0, eps=0.0):
+            return newton(A, [g / gamma**2 for g in GG], [p + eps * x for p, x in zip(P, X0)] if eps else P, Q, X0)
+
+        return solve
+
+    return make
+
+
+def brl_riccati(system: JumpSystem, gains, gamma: float) -> list | None:
+    """The stabilizing solution ``X_i`` of the bounded-real Riccati equations of the closed loop at ``gamma``.
+
+    ``A_i^T X_i + X_i A_i + sum_j q_ij X_j + C_i^T C_i + gamma^-2 X_i G_i G_i^T X_i = 0`` with
+    ``A_i, C_i`` of Eq. (3): by Newton's method, walked down from ``gamma = inf`` (the coupled
+    Lyapunov solution) with a floor at ``gamma``; returned only with the residual converged, every
+    ``X_i >= 0`` and ``A_i + gamma^-2 G_i G_i^T X_i`` mean-square stable (the worst-case
+    disturbance ``w = gamma^-2 G_i^T X_i x`` then keeps the loop stable). ``None`` if ``gamma``
+    is at or below the level, or if Newton's method, warm-started, does not get there: a
+    ``None`` proves nothing (:func:`attenuation_level` does).
+
+    Returns
+    -------
+    list of (n, n) arrays or None
+    """
+    K = system.gains(gains)
+    closed = system.closed_loop(K)
+    if not mean_square_abscissa([c.A for c in closed], system.Q) < 0:
+        return None
+    solve = brl_solver(closed, system.Q)(np.eye(system.n))
+    X_inf = coupled_lyapunov([c.A for c in closed], system.Q, [-(c.C.T @ c.C) for c in closed])
+    r = solve(gamma, X_inf)
+    if r.X is not None:
+        return r.X
+    down = continuation(lambda g, X0: solve(g, X0), X_inf, 2.0 * gamma, floor=gamma)
+    return None if down is None else solve(gamma, down.X).X
+
+
+def attenuation_level(system: JumpSystem, gains, rtol: float = RTOL, strict: bool = True) -> Level:
+    """The Markov-jump bounded-real level of the gains, Eq. (4): certified above, proven below.
+
+    Parameters
+    ----------
+    system : JumpSystem
+    gains : array_like
+        ``K_i`` for every mode (a sequence of ``N`` arrays of shape ``(m, n)``), or one gain
+        used in every mode.
+    rtol : float
+        Required relative width of the bracket.
+    strict : bool
+        ``False``: if the bracket cannot be narrowed to ``rtol``, return the narrowest one proven
+        (its ``width`` says how wide) instead of raising. Stiff closed loops (fast poles from high
+        gains) need a dual accuracy of about ``rtol`` over the stiffness ratio, which the solver
+        may not reach.
+
+    Returns
+    -------
+    Level
+        ``value`` (certificate ``X_i`` of Eq. (4) checked in exact arithmetic) and ``lower``
+        (Farkas certificate checked in exact arithmetic), ``value / lower - 1 <= rtol`` (if
+        ``strict``).
+
+    Raises
+    ------
+    ConfigError
+        Bad gains (named ``gains``).
+    BracketError
+        If the level cannot be bracketed to ``rtol`` (``strict``), or not at all; the best
+        proven bracket is named and attached.
+
+    Example
+    -------
+    >>> sys = JumpSystem(A=[[-1.0]], B=[[1.0]], G=[[1.0]], C=[[1.0], [0.0]], D=[[0.0], [1.0]], Q=[[0.0]])
+    >>> lev = attenuation_level(sys, [[0.0]])
+    >>> round(lev.value, 3)     # |1 / (s + 1)| peaks at 1
+    1.0
+    """
+    K = system.gains(gains)
+    closed = system.closed_loop(K)
+    Q = system.Q
+    abscissa = mean_square_abscissa([c.A for c in closed], Q)
+    if not abscissa < 0:
+        inf = float("inf")
+        return Level(inf, inf, False, None, None, abscissa)
+    make = brl_solver(closed, Q)
+    X_inf = coupled_lyapunov([c.A for c in closed], Q, [-(c.C.T @ c.C) for c in closed])
+    G_X = max(float(np.max(np.linalg.eigvalsh(c.G.T @ x @ c.G))) for c, x in zip(closed, X_inf))
+    frame = walk(make, X_inf, max(2.0 * np.sqrt(max(G_X, 0.0)), 1e-8), system.n)
+    raw = system.modes
+    family = cert.analysis(Q)
+
+    def near(g):
+        return None if frame is None else (frame.T, frame.nearest(g))
+
+    def prove_upper(g):
+        if frame is not None:
+            for eps in EPSILONS:
+                r = frame.solve(g, frame.nearest(g), eps)
+                if r.X is not None:
+                    frame.solutions.append((g, r.X))
+                    found = cert.upper_proof(raw, Q, K, r.X, g, f"Newton on the bounded-real Riccati equations (C^T C + {eps:.0e} X)", frame.T)
+                    if found is not None:
+                        return found
+        return prove_upper_by_lmi(raw, family, g, coordinates(closed, near(g)), closed, K)
+
+    def lower(g):
+        return prove_lower(raw, family, g, coordinates(closed, near(g)), closed, K)
+
+    start = prove_upper(frame.boundary * (1 + 1e-6)) if frame is not None else None
+    estimate = frame.boundary if frame is not None else float(np.sqrt(max(G_X, 1e-300)))
+    try:
+        b = bracket(prove_upper, lower, estimate, start, rtol, what="bounded-real level of the gains")
+    except BracketError as exc:
+        if strict or exc.bracket is None:
+            raise
+        b = exc.bracket
+    return Level(b.upper.level, b.lower.level, True, b.upper, b.lower, abscissa)

@@ -1,0 +1,162 @@
+"""Provers: a candidate found in well-conditioned coordinates, checked exactly.
+
+Each prover returns a checked proof or ``None``; ``None`` proves nothing either way
+(a solver that fails, a candidate that does not pass the exact check). The Riccati
+route solves Newton's method in coordinates where the solution is near the identity
+(:class:`Frame`), which is also where its certificate is checked, exactly.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import NamedTuple
+
+import numpy as np
+
+from ..errors import SolverFailure
+from ..numerics import certificates as cert
+from ..numerics.candidates import farkas_candidate, preconditioner, yw_candidate
+from ..numerics.newton import NewtonResult, continuation
+from ..sdp import MULTIPRECISION, multiprecision_available, state_scaling
+
+__all__ = ["coordinates", "prove_upper_by_lmi", "prove_lower", "Frame", "walk", "EPSILONS"]
+
+EPSILONS = (1e-9, 1e-7, 1e-5)
+"""Strictness of a Riccati certificate, tried in turn: the equation is solved with ``C^T C + eps X_0``
+(``X_0`` the start, near the solution, so the term is relative in every direction); Eq. (4) is
+then negative definite by about ``-eps X_0`` at the same level. The larger values are for stiff
+closed loops, where the rounding of Eq. (4) is larger than ``1e-9 X_0``."""
+
+
+def coordinates(modes, *X) -> list[np.ndarray]:
+    """Coordinate systems ``x = T x_s`` to try an SDP in: where each ``X`` is the identity, then balanced.
+
+    Parameters
+    ----------
+    modes : sequence of ``(A, ...)`` tuples
+    *X : lists of (n, n) arrays or ``(T, X_s)`` pairs, or None
+        A list of per-mode matrices gives :func:`~replication.numerics.candidates.preconditioner`;
+        a pair ``(T, X_s)`` of a solution in coordinates ``T`` gives ``T`` composed with the
+        preconditioner of ``X_s``, then ``T`` itself.
+    """
+    out = []
+    for item in X:
+        if item is None:
+            continue
+        try:
+            if isinstance(item, tuple):
+                T, Xs = item
+                out += [T @ preconditioner(Xs), T]
+            else:
+                out.append(preconditioner(item))
+        except np.linalg.LinAlgError:
+            pass
+    out.append(state_scaling([m[0] for m in modes]))
+    return out
+
+
+def prove_upper_by_lmi(raw, family, g: float, coords, lmi_modes=None, gains=None) -> cert.UpperProof | None:
+    """An upper proof at ``g`` from the (Y, W) LMIs, trying each coordinate system in turn.
+
+    ``lmi_modes`` and ``gains`` as in :func:`prove_lower` (analysis of given gains).
+    """
+    for T in coords:
+        try:
+            found = yw_candidate(raw if lmi_modes is None else lmi_modes, family, g, T)
+        except (SolverFailure, np.linalg.LinAlgError):
+            continue
+        if found is not None:
+            proof = cert.yw_proof(raw, family, g, *found, "(Y, W) LMIs at the largest margin (SDP, Clarabel)", T, gains)
+            if proof is not None:
+                return proof
+    return None
+
+
+def prove_lower(raw, family, g: float, coords, lmi_modes=None, gains=None) -> cert.LowerProof | None:
+    """A lower proof at ``g``: the dual SDP's candidate checked exactly, trying each coordinate system.
+
+    ``lmi_modes`` are the modes as the LMIs see them (the closed loop for an analysis family,
+    with ``gains``); by default ``raw``. If Clarabel's candidates suggest infeasibility but none
+    passes the exact check (its accuracy, about 1e-9, is not enough for stiff problems), the
+    multiprecision solver (:data:`replication.sdp.MULTIPRECISION`, if installed) is tried once,
+    in the first coordinates that gave a candidate.
+    """
+    modes = raw if lmi_modes is None else lmi_modes
+    suggested = None
+    for T in coords:
+        try:
+            Z = farkas_candidate(modes, family, g, T)
+        except (SolverFailure, np.linalg.LinAlgError):
+            continue
+        if Z is not None:
+            proof = cert.lower_proof(raw, family, g, Z, "dual SDP (Clarabel)", T, gains)
+            if proof is not None:
+                return proof
+            suggested = T if suggested is None else suggested
+    if suggested is not None and multiprecision_available():
+        try:
+            Z = farkas_candidate(modes, family, g, suggested, solvers=(MULTIPRECISION,))
+        except (SolverFailure, np.linalg.LinAlgError):
+            return None
+        if Z is not None:
+            return cert.lower_proof(raw, family, g, Z, f"dual SDP ({MULTIPRECISION}, multiprecision)", suggested, gains)
+    return None
+
+
+class Frame(NamedTuple):
+    """Newton's method in the coordinates ``x = T x_s`` where its solutions are near the identity.
+
+    Attributes
+    ----------
+    T : (n, n) array
+    solve : callable
+        ``solve(gamma, X0, eps) -> NewtonResult`` in those coordinates.
+    solutions : list of (gamma, X_s)
+        Every solution found, for warm starts (mutable, appended to).
+    boundary : float
+        Where Newton's method, warm-started, stopped converging (an estimate of the level).
+    """
+
+    T: np.ndarray
+    solve: Callable[..., NewtonResult]
+    solutions: list
+    boundary: float
+
+    def nearest(self, g: float) -> np.ndarray:
+        """The solution at the level closest to ``g``."""
+        return min(self.solutions, key=lambda s: abs(np.log(s[0] / g)) if np.isfinite(s[0]) else np.inf)[1]
+
+
+def walk(make_solver: Callable[[np.ndarray], Callable[..., NewtonResult]], X_inf: list, gamma0: float, n: int) -> Frame | None:
+    """Continuation twice: coarsely in the original coordinates, then finely where the solution is ``I``.
+
+    Parameters
+    ----------
+    make_solver : callable
+        ``make_solver(T)`` returns ``solve(gamma, X0, eps)`` for the problem in coordinates ``T``.
+    X_inf : list of arrays
+        The solution of the limit ``gamma = inf``, original coordinates.
+    gamma0 : float
+        First level of the coarse walk.
+    n : int
+        States.
+
+    Returns
+    -------
+    Frame or None
+        ``None`` if no level could be solved.
+    """
+    coarse = continuation(lambda g, X0: make_solver(np.eye(n))(g, X0), X_inf, gamma0, rtol=1e-3)
+    if coarse is None:
+        return None
+    try:
+        T = preconditioner(coarse.X)
+    except np.linalg.LinAlgError:
+        T = np.eye(n)
+    solve = make_solver(T)
+    start = [T.T @ x @ T for x in coarse.X]
+    fine = continuation(lambda g, X0: solve(g, X0), start, coarse.gamma, step=2e-3)
+    solutions = [(np.inf, [T.T @ x @ T for x in X_inf])]
+    if fine is None:
+        return Frame(T, solve, solutions + [(coarse.gamma, start)], coarse.gamma)
+    return Frame(T, solve, solutions + [(fine.gamma, fine.X)], fine.gamma)

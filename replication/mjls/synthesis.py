@@ -1,0 +1,400 @@
+"""State-feedback H-infinity synthesis for a jump system: the Theorem, bracketed by two proofs.
+
+The optimum is the infimum of the levels ``gamma`` that some state feedback
+achieves: mode-dependent gains ``u = K_i x`` (the Theorem, LMI (6)), or with
+``common=True`` one gain and one Lyapunov matrix for every mode (the
+quadratic design RC, deterministic). It is bracketed by a certificate that
+``gamma`` is achieved and a Farkas certificate that ``gamma_lower`` is not,
+both checked in exact arithmetic (:mod:`replication.numerics.certificates`),
+``gamma / gamma_lower - 1 <= rtol``. The search is guided by Newton's method
+on the coupled Riccati equations (:mod:`replication.numerics.newton`), and the
+Theorem's LMI (6), solved once as an SDP, is held against the bracket.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from ..augmentation import AugmentedPlant
+from ..errors import ConfigError, InfeasibleError, SolverFailure
+from ..numerics import certificates as cert
+from ..numerics.candidates import yw_candidate
+from ..numerics.newton import continuation, coupled_lyapunov, newton, stabilizing_lqr
+from ..sdp import state_scaling
+from ..theorem import solve_lmi6
+from .analysis import Level, attenuation_level
+from .bracket import RTOL, bracket
+from .provers import EPSILONS, coordinates, prove_lower, prove_upper_by_lmi, walk
+from .system import JumpSystem
+
+__all__ = ["Synthesis", "synthesize", "Optimum", "optimal_level", "FACTOR", "stabilizability"]
+
+FACTOR = 1.01
+"""Default ``gamma_design / gamma``: gains at the optimum blow up, so they are designed slightly above."""
+
+
+class Synthesis(NamedTuple):
+    """An optimal level between two proofs, and gains designed above it.
+
+    Attributes
+    ----------
+    gamma : float
+        The optimum, certified: the smallest level at which a certificate was found (gains and
+        ``X_i`` satisfying Eq. (4), so ``S_i = X_i^-1`` satisfies LMI (6)), checked exactly.
+    gamma_lower : float
+        Proven not achievable by any state feedback of the kind designed (Farkas certificate,
+        checked exactly); ``gamma / gamma_lower - 1 <= rtol``.
+    gains : list of (m, n) arrays
+        ``K_i``, designed at ``gamma_design`` (the same array in every mode if ``common``).
+    gamma_design : float
+        ``factor * gamma``, or the level asked for.
+    gains_level : Level
+        The certified Markov-jump level of ``gains`` (:func:`attenuation_level`; its ``width``
+        may exceed ``rtol`` for very stiff closed loops, see there).
+    upper_proof : UpperProof
+    lower_proof : LowerProof
+    common : bool
+        One gain and one Lyapunov matrix for every mode (quadratic design).
+    estimates : dict
+        What guided the search: ``"newton"`` (where Newton's method on the coupled Riccati
+        equations stopped converging), ``"lmi6"`` (the Theorem's LMI (6) solved as an SDP, or
+        the reason it failed), each ``None`` if not computed.
+    X : list of (n, n) arrays
+        Riccati (or LMI) solution at ``gamma_design`` behind the gains.
+    design_proof : UpperProof or None
+        For ``common``: the quadratic certificate (one ``X``, Eq. (4) in every mode without
+        coupling) that the gain achieves ``gamma_design``, checked exactly; ``None`` otherwise
+        (``gains_level`` certifies mode-dependent gains).
+    """
+
+    gamma: float
+    gamma_lower: float
+    gains: list
+    gamma_design: float
+    gains_level: Level
+    upper_proof: cert.UpperProof
+    lower_proof: cert.LowerProof
+    common: bool
+    estimates: dict
+    X: list
+    design_proof: cert.UpperProof | None = None
+
+    @property
+    def proofs(self) -> dict:
+        """The names of the proofs behind ``gamma`` and ``gamma_lower`` (for ``results.json``)."""
+        return {"upper": f"{self.upper_proof.proof}; found by {self.upper_proof.method}", "lower": f"{self.lower_proof.proof}; found by {self.lower_proof.method}"}
+
+
+def stabilizability(system: JumpSystem) -> str | None:
+    """Why no mode-dependent state feedback can make the system mean-square stable, or ``None``.
+
+    A necessary condition: ``(A_i + q_ii/2 I, B_i)`` stabilizable in every mode (Eq. (4)'s
+    (1,1) block contains ``(A_i + B_i K_i + q_ii/2 I)^T X_i + X_i (...)`` plus positive
+    terms). Checked by the Popov-Belevitch-Hautus test on the eigenvalues with real part
+    ``>= 0`` (numpy).
+    """
+    for i, (A, B, *_rest) in enumerate(system.modes):
+        At = A + (system.Q[i, i] / 2) * np.eye(system.n)
+        scale = max(np.abs(At).max(), np.abs(B).max(), 1e-300)
+        for lam in np.linalg.eigvals(At):
+            if lam.real >= -1e-12 * scale:
+                s = np.linalg.svd(np.hstack([lam * np.eye(system.n) - At, B.astype(complex)]), compute_uv=False)
+                if s[-1] <= 1e-10 * scale:
+                    return f"mode {i + 1}: the eigenvalue {lam:.6g} of A_{i + 1} + q_{i + 1}{i + 1}/2 I is not controllable from B_{i + 1}"
+    return None
+
+
+def hinf_solver(modes, F, Q):
+    """``make(T)``: Newton on the coupled H-infinity Riccati equations, in coordinates ``T``.
+
+    ``modes`` are normalized (``D_i^T C_i = 0``, :meth:`JumpSystem.normalized`) and ``F`` the
+    feedback that normalized them. ``make(T)(gamma, X0, eps)`` solves, in ``x = T x_s``,
+    ``A_i^T X_i + X_i A_i + sum_j q_ij X_j + C_i^T C_i + eps X0_i + X_i (gamma^-2 G_i G_i^T - B_i R_i^-1 B_i^T) X_i = 0``
+    (``gamma = inf``: the regulator equation). ``make.gains(T, X)`` are the central gains of
+    LMI (5), ``K_i = -R_i^-1 B_i^T X_i - F_i``, in the original coordinates.
+    """
+
+    def make(T):
+        data = cert.scale_modes(modes, T)
+        A = [m[0] for m in data]
+        GG = [m[2] @ m[2].T for m in data]
+        BRB = [m[1] @ np.linalg.solve(m[4].T @ m[4], m[1].T) for m in data]
+        P = [m[3].T @ m[3] for m in data]
+
+        def solve(gamma, X0, eps=0.0):
+            S = [g / gamma**2 - b for g, b in zip(GG, BRB)] if np.isfinite(gamma) else [-b for b in BRB]
+            return newton(A, S, [p + eps * x for p, x in zip(P, X0)] if eps else P, Q, X0)
+
+        return solve
+
+    def gains(T, X):
+        Ti = np.linalg.inv(T)
+        return [-np.linalg.solve(m.D.T @ m.D, m.B.T @ Ti.T @ x @ Ti) - f for m, f, x in zip(modes, F, X)]
+
+    make.gains = gains
+    return make
+
+
+def _check_level(value, name: str) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ConfigError(f"{name}: must be a number, got {value!r}") from None
+    if not (np.isfinite(v) and v > 0):
+        raise ConfigError(f"{name}: must be a positive finite number, got {value!r}")
+    return v
+
+
+def synthesize(system: JumpSystem, factor: float = FACTOR, gamma: float | None = None, common: bool = False, rtol: float = RTOL, lmi6: bool = True) -> Synthesis:
+    """The optimal H-infinity level of state feedback for ``system``, bracketed, and gains above it.
+
+    Parameters
+    ----------
+    system : JumpSystem
+    factor : float
+        Gains are designed at ``factor * gamma`` (``>= 1``; ignored if ``gamma`` is given).
+    gamma : float, optional
+        Design the gains at this level instead; raises :class:`InfeasibleError` if it is not
+        achievable.
+    common : bool
+        One gain and one Lyapunov matrix for every mode, the modes treated as the vertices of a
+        polytope (the quadratic design RC; ``Q`` is not used).
+    rtol : float
+        Required ``gamma / gamma_lower - 1``.
+    lmi6 : bool
+        Also solve the Theorem's LMI (6) as an SDP and record its optimum in ``estimates``
+        (the Theorem's own route, held against the bracket).
+
+    Returns
+    -------
+    Synthesis
+
+    Raises
+    ------
+    ConfigError
+        Bad ``factor``, ``gamma``, ``rtol``.
+    InfeasibleError
+        ``gamma`` below the proven lower bound (``exc.proof`` is the :class:`LowerProof`), or
+        no state feedback stabilizes the system (the reason named).
+    SolverFailure
+        If the optimum cannot be bracketed to ``rtol`` (the best proven bracket is named).
+
+    Example
+    -------
+    >>> sys = JumpSystem(A=[[0.0]], B=[[1.0]], G=[[1.0]], C=[[1.0], [0.0]], D=[[0.0], [1.0]], Q=[[0.0]])
+    >>> s = synthesize(sys)
+    >>> bool(s.gamma_lower < s.gamma <= s.gamma_lower * (1 + 1e-4))
+    True
+    """
+    factor = _check_level(factor, "factor")
+    if factor < 1:
+        raise ConfigError(f"factor: must be at least 1 (gains are designed at factor * gamma), got {factor!r}")
+    asked = None if gamma is None else _check_level(gamma, "gamma")
+    b, estimates, design = _route(system, common, rtol, lmi6)
+    g_design = factor * b.upper.level if asked is None else asked
+    if asked is not None and asked <= b.lower.level:
+        err = InfeasibleError(f"gamma: {asked:.8g} is not achievable: no state feedback reaches {b.lower.level:.8g} ({b.lower.proof}), and the optimum is {b.upper.level:.8g}")
+        err.proof = b.lower
+        raise err
+    gains, X, T = design(g_design)
+    level = attenuation_level(system, gains, rtol, strict=False)
+    design_proof = cert.upper_proof(system.modes, None, gains, X, g_design, "the design's common Lyapunov matrix at gamma_design", T) if common else None
+    return Synthesis(b.upper.level, b.lower.level, gains, g_design, level, b.upper, b.lower, common, estimates, cert.scale_back(X, T), design_proof)
+
+
+class Optimum(NamedTuple):
+    """The optimal level alone, between two proofs (see :class:`Synthesis` for the fields)."""
+
+    gamma: float
+    gamma_lower: float
+    upper_proof: cert.UpperProof
+    lower_proof: cert.LowerProof
+    common: bool
+    estimates: dict
+
+    @property
+    def proofs(self) -> dict:
+        """The names of the proofs behind ``gamma`` and ``gamma_lower``."""
+        return Synthesis.proofs.fget(self)
+
+
+def optimal_level(system: JumpSystem, common: bool = False, rtol: float = RTOL, lmi6: bool = True) -> Optimum:
+    """The optimal state-feedback level of ``system``, bracketed by two proofs, without designing gains.
+
+    The same computation as :func:`synthesize` (whose parameters these are) up to the bracket.
+
+    Example
+    -------
+    >>> sys = JumpSystem(A=[[0.0]], B=[[1.0]], G=[[1.0]], C=[[1.0], [0.0]], D=[[0.0], [1.0]], Q=[[0.0]])
+    >>> o = optimal_level(sys)
+    >>> bool(o.gamma / o.gamma_lower - 1 <= 1e-4)
+    True
+    """
+    b, estimates, _ = _route(system, common, rtol, lmi6)
+    return Optimum(b.upper.level, b.lower.level, b.upper, b.lower, common, estimates)
+
+
+def _route(system: JumpSystem, common: bool, rtol, lmi6: bool):
+    """Validate, then bracket the optimum: ``(Bracket, estimates, design)`` with ``design(g) -> (gains, X, T)``."""
+    if not isinstance(system, JumpSystem):
+        raise ConfigError(f"system: expected a JumpSystem, got {type(system).__name__}")
+    rtol = _check_level(rtol, "rtol")
+    reason = stabilizability(system)
+    if reason is not None:
+        raise InfeasibleError(f"system: not stabilizable by state feedback: {reason}, so no level is achievable")
+    return _common_route(system, rtol, lmi6) if common else _mode_dependent_route(system, rtol, lmi6)
+
+
+def _mode_dependent_route(system: JumpSystem, rtol: float, lmi6: bool):
+    modes, F = system.normalized()
+    Q = system.Q
+    raw = system.modes
+    make = hinf_solver(modes, F, Q)
+    lqr = stabilizing_lqr([m.A for m in modes], [m.B for m in modes], [m.D.T @ m.D for m in modes], [m.C.T @ m.C for m in modes], Q)
+    if lqr.X is None:
+        lqr = _lqr_from_lmi(system, modes, F, lqr.reason)
+    G_X = max(float(np.max(np.linalg.eigvalsh(m.G.T @ x @ m.G))) for m, x in zip(modes, lqr.X))
+    frame = walk(make, lqr.X, max(2.0 * np.sqrt(max(G_X, 0.0)), 1e-8), system.n)
+    family = cert.mode_dependent(Q)
+
+    def near(g):
+        return None if frame is None else (frame.T, frame.nearest(g))
+
+    def prove_upper(g):
+        if frame is not None:
+            for eps in EPSILONS:
+                r = frame.solve(g, frame.nearest(g), eps)
+                if r.X is not None:
+                    frame.solutions.append((g, r.X))
+                    found = cert.upper_proof(raw, Q, make.gains(frame.T, r.X), r.X, g, f"Newton on the coupled Riccati equations (C^T C + {eps:.0e} X), central gains of LMI (5)", frame.T)
+                    if found is not None:
+                        return found
+        return prove_upper_by_lmi(raw, family, g, coordinates(raw, near(g)))
+
+    def lower(g):
+        return prove_lower(raw, family, g, coordinates(raw, near(g)))
+
+    start = prove_upper(frame.boundary * (1 + 1e-6)) if frame is not None else None
+    estimate = frame.boundary if frame is not None else float(np.sqrt(max(G_X, 1e-300)))
+    b = bracket(prove_upper, lower, estimate, start, rtol, what="optimal level (LMI (6))")
+    estimates = {"newton": None if frame is None else frame.boundary, "lmi6": None}
+    if lmi6:
+        T6 = coordinates(raw, near(b.upper.level))[0]
+        estimates["lmi6"] = _lmi6_estimate(modes, Q if system.N > 1 else None, False, T6)
+
+    def design(g):
+        if frame is not None:
+            X = design_solution(frame, g)
+            if X is not None:
+                return make.gains(frame.T, X), X, frame.T
+        raise SolverFailure(f"gamma_design: Newton's method does not converge at {g:.8g}, above the certified optimum {b.upper.level:.8g}")
+
+    return b, estimates, design
+
+
+def _lqr_from_lmi(system: JumpSystem, modes, F, reason: str):
+    """The regulator solution from a stabilizing gain of the (Y, W) LMIs, or a proof that none is in reach.
+
+    When the Lyapunov-type iteration finds no mean-square stabilizing gain, the (Y, W) LMIs at a
+    very large level (they then ask for stabilization only) are solved; their gain starts
+    Kleinman's iteration. If they are infeasible there, a Farkas certificate proves that no level
+    up to that one is achievable: :class:`InfeasibleError` with the proof.
+    """
+    raw = system.modes
+    family = cert.mode_dependent(system.Q)
+    scale = max(np.linalg.norm(m.G, 2) * max(np.linalg.norm(m.C, 2), 1e-300) for m in raw)
+    big = 1e6 * max(scale, 1e-300)
+    coords = coordinates(raw)
+    proof = prove_upper_by_lmi(raw, family, big, coords)
+    if proof is None:
+        for level in (big, big / 1e2, big / 1e4):
+            lower = prove_lower(raw, family, level, coords)
+            if lower is not None:
+                err = InfeasibleError(
+                    f"system: no mode-dependent state feedback reaches the level {level:.3g} ({lower.proof}): the jump system is not mean-square stabilizable, or only at levels beyond that ({reason})"
+                )
+                err.proof = lower
+                raise err
+        raise SolverFailure(f"system: no mean-square stabilizing state feedback was found ({reason}), and the (Y, W) LMIs decide neither way at {big:.3g}")
+    K0 = [k + f for k, f in zip(proof.gains, F)]  # gains of the normalized system
+    A = [m.A + m.B @ k for m, k in zip(modes, K0)]
+    P = [m.C.T @ m.C + k.T @ (m.D.T @ m.D) @ k for m, k in zip(modes, K0)]
+    X0 = coupled_lyapunov(A, system.Q, [-p for p in P])
+    S = [-m.B @ np.linalg.solve(m.D.T @ m.D, m.B.T) for m in modes]
+    r = newton([m.A for m in modes], S, [m.C.T @ m.C for m in modes], system.Q, X0)
+    if r.X is None:
+        raise SolverFailure(f"system: Kleinman's iteration from the stabilizing gain of the (Y, W) LMIs does not converge ({r.reason})")
+    return r
+
+
+def design_solution(frame, g: float) -> list | None:
+    """The stabilizing Riccati solution at ``g`` (coordinates ``frame.T``), reached from above.
+
+    Warm-started from the nearest solution at a higher level, else walked down from the
+    regulator solution with a floor at ``g`` (near the optimum the solution blows up, so a start
+    from below does not converge).
+    """
+    above = [s for s in frame.solutions if s[0] >= g]
+    r = frame.solve(g, min(above, key=lambda s: s[0])[1])
+    if r.X is not None:
+        return r.X
+    down = continuation(lambda h, X0: frame.solve(h, X0), frame.solutions[0][1], 2.0 * g, floor=g)
+    if down is None:
+        return None
+    r = frame.solve(g, down.X)
+    return r.X
+
+
+def _common_route(system: JumpSystem, rtol: float, lmi6: bool):
+    modes, F = system.normalized()
+    raw = system.modes
+    family = cert.common(system.N)
+    shared = all(np.array_equal(m.B, modes[0].B) and np.array_equal(m.D, modes[0].D) for m in modes) and all(np.array_equal(f, F[0]) for f in F)
+    # estimate: LMI (6) with one S where it applies (B, D and the cross term shared), else the largest
+    # per-mode optimum (a lower limit of the common one)
+    estimate, lmi_value, X_lmi = None, None, None
+    if shared:
+        try:
+            sol = solve_lmi6([AugmentedPlant(*m) for m in modes], common=True, what="LMI (6) with a common S")
+            estimate, lmi_value, X_lmi = sol.gamma, sol.gamma, [np.linalg.inv(sol.S[0])]
+        except (SolverFailure, InfeasibleError, np.linalg.LinAlgError) as exc:
+            lmi_value = f"failed: {exc}"
+    if estimate is None:
+        estimate = max(synthesize(JumpSystem(*m, [[0.0]]), lmi6=False, rtol=max(rtol, 1e-3)).gamma for m in raw)
+    coords = coordinates(raw)[::-1] + coordinates(raw, X_lmi)[:-1]  # balanced first: S is near singular here
+    start = None
+    if X_lmi is not None:  # LMI (6)'s own solution certifies its optimum (strict, by the SDP's margin)
+        T = coords[0]
+        start = cert.upper_proof(raw, None, [sol.K[0] - F[0]] * system.N, [T.T @ X_lmi[0] @ T] * system.N, sol.gamma, "LMI (6) with a common S (SDP, Clarabel), central gain of LMI (5)", T)
+
+    b = bracket(lambda g: prove_upper_by_lmi(raw, family, g, coords), lambda g: prove_lower(raw, family, g, coords), estimate, start, rtol, what="optimal quadratic level (one S, one gain)")
+    estimates = {"newton": None, "lmi6": lmi_value if lmi6 else None}
+
+    def design(g):
+        if shared:  # solve_lmi6 at a given level works in these (exactly invertible) balanced coordinates
+            T = state_scaling([m.A for m in modes])
+            sol = solve_lmi6([AugmentedPlant(*m) for m in modes], common=True, gamma=g, what="LMI (6) with a common S")
+            Ti = np.diag(1.0 / np.diag(T))
+            return [sol.K[0] - F[0]] * system.N, [np.linalg.inv(Ti @ sol.S[0] @ Ti.T)] * system.N, T
+        for T in coords:
+            try:
+                found = yw_candidate(raw, family, g, T)
+            except (SolverFailure, np.linalg.LinAlgError):
+                continue
+            if found is not None:
+                Y, W = found
+                X = np.linalg.inv(Y[0])
+                return [W[0] @ X @ np.linalg.inv(T)] * system.N, [X] * system.N, T
+        raise SolverFailure(f"gamma_design: no (Y, W) point at {g:.8g}, above the certified optimum {b.upper.level:.8g}")
+
+    return b, estimates, design
+
+
+def _lmi6_estimate(modes, Q, common: bool, T):
+    """The Theorem's LMI (6), max gamma^-2, in the coordinates ``T``: its optimum, or why it failed."""
+    try:
+        return solve_lmi6([AugmentedPlant(*m) for m in modes], Q=Q, common=common, coordinates=T).gamma
+    except (SolverFailure, InfeasibleError, np.linalg.LinAlgError) as exc:
+        return f"failed: {exc}"

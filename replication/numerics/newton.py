@@ -1,0 +1,373 @@
+"""Newton's method on the coupled Riccati equations of a Markov-jump system.
+
+For modes ``i = 1..N`` with rate matrix ``Q = [q_ij]`` the coupled algebraic
+Riccati equations are
+
+.. math::
+
+    \\mathcal R_i(X) = A_i^T X_i + X_i A_i + \\sum_j q_{ij} X_j + P_i + X_i S_i X_i = 0,
+
+with ``S_i`` symmetric and ``P_i >= 0``:
+
+* H-infinity synthesis (state feedback, ``D_i^T C_i = 0``):
+  ``S_i = gamma^-2 G_i G_i^T - B_i R_i^-1 B_i^T``, ``P_i = C_i^T C_i``;
+* the bounded real lemma of a closed loop (Eq. (4) as an equation):
+  ``S_i = gamma^-2 G_i G_i^T``, ``A_i`` the closed-loop matrices;
+* the linear-quadratic regulator: ``S_i = -B_i R_i^-1 B_i^T``.
+
+A solution is *stabilizing* when the jump system with ``F_i = A_i + S_i X_i``
+is mean-square stable. Newton's method (Kleinman's form) solves at each step
+the coupled Lyapunov equations
+
+.. math::
+
+    F_i^T X_i^+ + X_i^+ F_i + \\sum_j q_{ij} X_j^+ = X_i S_i X_i - P_i,
+
+one dense linear system of ``N n^2`` unknowns (:func:`coupled_lyapunov`). It
+converges quadratically from a stabilizing start; :func:`continuation` walks
+the level ``gamma`` down from an achievable one with warm starts and adaptive
+steps. Convergence is declared by the residual only, and a solution is
+returned only if it is stabilizing and positive semidefinite. A step that does
+not converge is a failure to compute, never a statement that a level is not
+achievable: no function here proves a lower bound (see
+:mod:`replication.numerics.certificates`).
+
+No SDP solver is involved.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from typing import NamedTuple
+
+import numpy as np
+from scipy.linalg import block_diag, solve_continuous_are, solve_continuous_lyapunov
+
+__all__ = [
+    "mean_square_abscissa",
+    "coupled_lyapunov",
+    "coupled_residual",
+    "NewtonResult",
+    "newton",
+    "stabilizing_lqr",
+    "Continuation",
+    "continuation",
+]
+
+RTOL = 1e-11
+"""Relative residual at which Newton's method has converged."""
+
+MAX_STEPS = 60
+"""Newton steps before giving up (quadratic convergence needs a handful)."""
+
+POLISH = 3
+"""Extra steps after convergence while the residual still decreases (down to the rounding floor)."""
+
+
+def mean_square_abscissa(F: Sequence[np.ndarray], Q: np.ndarray) -> float:
+    """Largest real part of the second-moment generator of ``dx = F_theta x dt``.
+
+    ``blkdiag(kron(I, F_i) + kron(F_i, I)) + kron(Q^T, I)``: the jump system is
+    mean-square stable iff this is negative.
+
+    Parameters
+    ----------
+    F : sequence of (n, n) arrays
+        Mode matrices.
+    Q : (N, N) array
+        Rate matrix, 1/s.
+
+    Returns
+    -------
+    float
+        1/s.
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> mean_square_abscissa([-np.eye(2)], np.zeros((1, 1)))
+    -2.0
+    """
+    n = F[0].shape[0]
+    gen = block_diag(*[np.kron(np.eye(n), Fi) + np.kron(Fi, np.eye(n)) for Fi in F]) + np.kron(np.asarray(Q, dtype=float).T, np.eye(n * n))
+    return float(np.max(np.linalg.eigvals(gen).real))
+
+
+def coupled_lyapunov(F: Sequence[np.ndarray], Q: np.ndarray, rhs: Sequence[np.ndarray]) -> list[np.ndarray]:
+    """Solve ``F_i^T X_i + X_i F_i + sum_j q_ij X_j = rhs_i`` for every mode, in one linear solve.
+
+    Parameters
+    ----------
+    F : sequence of (n, n) arrays
+    Q : (N, N) array
+        Rate matrix (any real matrix: the equations are linear in ``X``).
+    rhs : sequence of (n, n) symmetric arrays
+
+    Returns
+    -------
+    list of (n, n) arrays
+        Symmetrised solutions.
+
+    Raises
+    ------
+    numpy.linalg.LinAlgError
+        If the coupled Lyapunov operator is singular.
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> X = coupled_lyapunov([-np.eye(2)], np.zeros((1, 1)), [-2 * np.eye(2)])
+    >>> np.allclose(X[0], np.eye(2))
+    True
+    """
+    N, n = len(F), F[0].shape[0]
+    Qa = np.asarray(Q, dtype=float)
+    if N == 1:  # one mode: Bartels-Stewart, (F + q/2 I)^T X + X (F + q/2 I) = rhs
+        Ft = F[0] + (Qa[0, 0] / 2) * np.eye(n)
+        X = solve_continuous_lyapunov(Ft.T, np.asarray(rhs[0]))
+        if not np.all(np.isfinite(X)):
+            raise np.linalg.LinAlgError("singular Lyapunov operator")
+        return [(X + X.T) / 2]
+    nn = n * n
+    eye = np.eye(n)
+    M = np.kron(Qa, np.eye(nn))
+    for i, Fi in enumerate(F):
+        # column-major vec: vec(F^T X) = (I kron F^T) vec X, vec(X F) = (F^T kron I) vec X
+        Ft = Fi.T
+        block = M[i * nn : (i + 1) * nn, i * nn : (i + 1) * nn]
+        block += np.einsum("ij,kl->ikjl", eye, Ft).reshape(nn, nn) + np.einsum("ij,kl->ikjl", Ft, eye).reshape(nn, nn)
+    x = np.linalg.solve(M, np.concatenate([np.asarray(r).reshape(-1, order="F") for r in rhs]))
+    out = []
+    for i in range(N):
+        X = x[i * nn : (i + 1) * nn].reshape(n, n, order="F")
+        out.append((X + X.T) / 2)
+    return out
+
+
+def coupled_residual(A, S, P, Q, X) -> tuple[list[np.ndarray], float]:
+    """Residuals ``R_i(X)`` of the coupled Riccati equations and their relative size.
+
+    The relative size is ``max_i |R_i|_max / max(|A_i^T X_i|, |P_i|, |X_i S_i X_i|, 1e-300)``.
+    """
+    N = len(A)
+    res, scale = [], 1e-300
+    for i in range(N):
+        AX = A[i].T @ X[i]
+        XSX = X[i] @ S[i] @ X[i]
+        coupling = sum(Q[i, j] * X[j] for j in range(N))
+        res.append(AX + AX.T + coupling + P[i] + XSX)
+        scale = max(scale, np.abs(AX).max(), np.abs(P[i]).max(), np.abs(XSX).max())
+    return res, max(float(np.abs(r).max()) for r in res) / scale
+
+
+class NewtonResult(NamedTuple):
+    """Outcome of :func:`newton`.
+
+    Attributes
+    ----------
+    X : list of (n, n) arrays or None
+        The stabilizing, positive semidefinite solution; ``None`` if not found.
+    steps : int
+    residual : float
+        Relative residual at the last step.
+    abscissa : float
+        Mean-square abscissa of ``A_i + S_i X_i`` at the solution (1/s), ``nan`` if none.
+    reason : str
+        Why no solution was returned (empty on success).
+    """
+
+    X: list | None
+    steps: int
+    residual: float
+    abscissa: float
+    reason: str
+
+
+def newton(A, S, P, Q, X0, rtol: float = RTOL, max_steps: int = MAX_STEPS) -> NewtonResult:
+    """Newton's method on the coupled Riccati equations from ``X0``.
+
+    Parameters
+    ----------
+    A, S, P : sequences of (n, n) arrays
+        Per mode: state matrix, quadratic term (symmetric), constant term (symmetric).
+    Q : (N, N) array
+        Rate matrix, 1/s.
+    X0 : sequence of (n, n) arrays
+        Start; convergence is guaranteed from a stabilizing start close enough to the solution
+        (for the regulator equation, from any stabilizing one).
+    rtol : float
+        Relative residual (:func:`coupled_residual`) declaring convergence.
+    max_steps : int
+
+    Returns
+    -------
+    NewtonResult
+        ``X`` is set only if the residual converged, the solution is stabilizing (mean-square
+        abscissa of ``A_i + S_i X_i`` negative) and every ``X_i`` is positive semidefinite to
+        rounding.
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> r = newton([np.zeros((1, 1))], [-np.eye(1)], [np.eye(1)], np.zeros((1, 1)), [np.eye(1)])
+    >>> round(float(r.X[0][0, 0]), 12)   # X^2 = 1
+    1.0
+    """
+    Qa = np.asarray(Q, dtype=float)
+    N = len(A)
+    X = [np.asarray(x, dtype=float) for x in X0]
+
+    def step(X):
+        F = [A[i] + S[i] @ X[i] for i in range(N)]
+        with np.errstate(all="ignore"):
+            Xn = coupled_lyapunov(F, Qa, [X[i] @ S[i] @ X[i] - P[i] for i in range(N)])
+        if not all(np.all(np.isfinite(x)) for x in Xn):
+            raise FloatingPointError("non-finite iterate")
+        return Xn, coupled_residual(A, S, P, Qa, Xn)[1]
+
+    best, residual = np.inf, np.inf
+    try:
+        for steps in range(1, max_steps + 1):
+            X, residual = step(X)
+            if residual <= rtol:
+                break
+            if steps > 8 and residual > 0.5 * best:
+                return NewtonResult(None, steps, residual, float("nan"), f"no convergence (residual {residual:.1e})")
+            best = min(best, residual)
+        else:
+            return NewtonResult(None, max_steps, residual, float("nan"), f"no convergence in {max_steps} steps (residual {residual:.1e})")
+        for _ in range(POLISH):  # quadratic convergence: polish down to the rounding floor
+            Xp, rp = step(X)
+            if not rp < residual:
+                break
+            X, residual, steps = Xp, rp, steps + 1
+    except np.linalg.LinAlgError:
+        return NewtonResult(None, steps, residual, float("nan"), "singular coupled Lyapunov operator")
+    except FloatingPointError as exc:
+        return NewtonResult(None, steps, residual, float("nan"), str(exc))
+    abscissa = mean_square_abscissa([A[i] + S[i] @ X[i] for i in range(len(A))], Qa)
+    if not abscissa < 0:
+        return NewtonResult(None, steps, residual, abscissa, f"not stabilizing (mean-square abscissa {abscissa:.3g})")
+    worst = min(float(np.min(np.linalg.eigvalsh(x))) / max(np.abs(x).max(), 1e-300) for x in X)
+    if worst < -1e-9:
+        return NewtonResult(None, steps, residual, abscissa, f"indefinite solution (relative eigenvalue {worst:.2g})")
+    return NewtonResult(X, steps, residual, abscissa, "")
+
+
+def stabilizing_lqr(A, B, R, P, Q, sweeps: int = 200) -> NewtonResult:
+    """Stabilizing solution of the coupled regulator equations (``S_i = -B_i R_i^-1 B_i^T``).
+
+    A mean-square stabilizing start is found by the Lyapunov-type iteration of Gajic and
+    Borno (each mode's own Riccati equation for ``A_i + q_ii/2 I`` with the other modes'
+    ``q_ij X_j`` added to the cost; its gains are mean-square stabilizing once it is close),
+    then Newton's method converges quadratically.
+
+    Parameters
+    ----------
+    A, B, R, P : sequences of arrays
+        Per mode: ``(n, n)``, ``(n, m)``, ``(m, m)`` positive definite, ``(n, n)`` cost.
+    Q : (N, N) array
+        Rate matrix, 1/s.
+    sweeps : int
+        Iterations of the Lyapunov-type iteration before giving up.
+
+    Returns
+    -------
+    NewtonResult
+        ``X`` is ``None`` (with the reason) if no mean-square stabilizing gain was found.
+    """
+    Qa = np.asarray(Q, dtype=float)
+    N, n = len(A), A[0].shape[0]
+    S = [-B[i] @ np.linalg.solve(R[i], B[i].T) for i in range(N)]
+    X = [np.zeros((n, n)) for _ in range(N)]
+    for sweep in range(sweeps):
+        new = []
+        for i in range(N):
+            cost = P[i] + sum(Qa[i, j] * X[j] for j in range(N) if j != i)
+            cost = (cost + cost.T) / 2 + 1e-9 * max(np.abs(cost).max(), 1.0) * np.eye(n)  # detectable
+            try:
+                new.append(solve_continuous_are(A[i] + (Qa[i, i] / 2) * np.eye(n), B[i], cost, R[i]))
+            except (np.linalg.LinAlgError, ValueError) as exc:
+                return NewtonResult(None, sweep, float("nan"), float("nan"), f"mode {i + 1}: regulator Riccati equation has no stabilizing solution ({exc})")
+        X = new
+        if mean_square_abscissa([A[i] + S[i] @ X[i] for i in range(N)], Qa) < 0:
+            return newton(A, S, P, Qa, X)
+    return NewtonResult(None, sweeps, float("nan"), float("nan"), f"no mean-square stabilizing gain after {sweeps} sweeps")
+
+
+class Continuation(NamedTuple):
+    """Outcome of :func:`continuation`.
+
+    Attributes
+    ----------
+    gamma : float
+        The smallest level reached (a solution exists there).
+    X : list of arrays
+        The stabilizing solution at ``gamma``.
+    start : float
+        The first level at which a solution was found.
+    solves : int
+        Newton runs.
+    """
+
+    gamma: float
+    X: list
+    start: float
+    solves: int
+
+
+def continuation(solve: Callable[[float, list], NewtonResult], X_inf: list, gamma0: float, rtol: float = 1e-7, floor: float = 0.0, step: float = 0.5) -> Continuation | None:
+    """Walk the level down from an achievable one while Newton's method converges.
+
+    Parameters
+    ----------
+    solve : callable
+        ``solve(gamma, X_start) -> NewtonResult`` at level ``gamma``.
+    X_inf : list of arrays
+        Solution of the limit ``gamma = inf`` (start of the first solve).
+    gamma0 : float
+        First level tried; doubled until a solve succeeds (at most 60 times).
+    rtol : float
+        The walk stops when a relative step of ``rtol`` fails from the last success.
+    floor : float
+        A known lower limit of the walk (0 if none).
+    step : float
+        The first relative step ``h`` (at most 1/2).
+
+    Returns
+    -------
+    Continuation or None
+        ``None`` if no level up to ``gamma0 * 2^60`` could be solved.
+
+    Notes
+    -----
+    Steps are ratios ``gamma_next / gamma = 1 - h``; ``h`` doubles after a success (at most
+    1/2) and halves after a failure, with the warm start always the last success. A failure is
+    never taken to mean that the level is not achievable: the walk only ends where Newton's
+    method, warm-started, stops converging. Where the level really ends is proven by a
+    certificate, not here.
+    """
+    gamma, solves, X = float(gamma0), 0, None
+    for _ in range(61):
+        r = solve(gamma, X_inf)
+        solves += 1
+        if r.X is not None:
+            X = r.X
+            break
+        gamma *= 2.0
+    if X is None:
+        return None
+    start, h = gamma, min(step, 0.5)
+    while h > rtol:
+        trial = gamma * (1.0 - h)
+        if trial <= floor:
+            h /= 2.0
+            continue
+        r = solve(trial, X)
+        solves += 1
+        if r.X is not None:
+            gamma, X = trial, r.X
+            h = min(2.0 * h, 0.5)
+        else:
+            h /= 2.0
+    return Continuation(gamma, X, start, solves)

@@ -1,0 +1,275 @@
+"""The Markov-jump toolkit (replication.mjls) against what nobody here wrote, exact identities and proofs.
+
+* python-control's ``hinfsyn`` (SLICOT) for one mode: state feedback is the limit of output feedback
+  with ``y = x + eps v``, whose optimum decreases to the state-feedback one as ``eps -> 0``;
+* identities: identical modes give the one-mode optimum for every ``Q``; one gain in every mode of
+  identical modes gives its H-infinity norm; designed gains never beat the proven lower bound;
+* the proofs themselves: a certificate that is tampered with fails its exact check.
+"""
+
+import control
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from replication.deterministic import hinf_norm
+from replication.mjls import ConfigError, InfeasibleError, JumpSystem, attenuation_level, optimal_level, synthesize
+from replication.numerics import certificates as cert
+from replication.numerics.exact import exact, positive_definite
+from replication.numerics.newton import coupled_lyapunov, newton
+from replication.theorem import closed_loop
+
+SETTINGS = settings(max_examples=6, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+
+
+def random_modes(seed: int, N: int = 1, n: int = 3, m: int = 1, q: int = 2):
+    """Per-mode ``(A, B, G, C, D)`` of a random, open-loop stable-ish plant with ``D^T C = 0``."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(N):
+        A = rng.normal(size=(n, n)) - 1.0 * np.eye(n)
+        C = np.vstack([rng.normal(size=(2, n)), np.zeros((m, n))])
+        D = np.vstack([np.zeros((2, m)), rng.uniform(0.5, 2.0) * np.eye(m)])
+        out.append((A, rng.normal(size=(n, m)), rng.normal(size=(n, q)), C, D))
+    return out
+
+
+def output_feedback_plant(mode, eps: float) -> control.StateSpace:
+    """The generalised plant of output feedback with ``y = x + eps v``: inputs ``[w, v, u]``, outputs ``[z, y]``."""
+    A, B, G, C, D = mode
+    n, q, m, p = A.shape[0], G.shape[1], B.shape[1], C.shape[0]
+    return control.ss(
+        A,
+        np.hstack([G, np.zeros((n, n)), B]),
+        np.vstack([C, np.eye(n)]),
+        np.block([[np.zeros((p, q + n)), D], [np.zeros((n, q)), eps * np.eye(n), np.zeros((n, m))]]),
+    )
+
+
+def state_feedback_by_hinfsyn(mode, eps: float) -> float:
+    """The optimum of output feedback with ``y = x + eps v`` by python-control's ``hinfsyn``."""
+    n, m = mode[0].shape[0], mode[1].shape[1]
+    return float(control.hinfsyn(output_feedback_plant(mode, eps), n, m)[2])
+
+
+def state_feedback_by_sb10ad(mode, eps: float) -> float:
+    """The same by SLICOT's ``sb10ad`` (the routine behind ``hinfsyn``), gamma by bisection from 1e3.
+
+    ``control.hinfsyn`` starts sb10ad's gamma iteration at 1e100 with its default options; on random
+    plants that iteration was measured to hang, or to return a wrong level (2.975 for seed 0, whose
+    optimum sb10ad's bisection and this package both put at 2.8069).
+    """
+    from slycot import sb10ad
+
+    P = output_feedback_plant(mode, eps)
+    n, m = mode[0].shape[0], mode[1].shape[1]
+    return float(sb10ad(P.nstates, P.ninputs, P.noutputs, m, n, 1e3, P.A, P.B, P.C, P.D, job=1, gtol=1e-8)[0])
+
+
+@pytest.mark.parametrize("mode_index", [0, 1])
+def test_note_wing_states_against_hinfsyn(plants, mode_index):
+    mode = plants[mode_index]
+    opt = optimal_level(JumpSystem.from_plants([mode], [[0.0]]), lmi6=False)
+    gams = [state_feedback_by_hinfsyn(mode, eps) for eps in (1e-2, 1e-3, 1e-4)]
+    assert gams[0] >= gams[1] >= gams[2] >= opt.gamma_lower  # no output feedback beats the proven bound
+    assert gams[2] <= opt.gamma * (1 + 1e-4)  # and the limit meets the certified optimum
+
+
+def test_random_plants_against_slicot():
+    """SLICOT's level is achieved by its controller, so it never falls below the proven lower bound;
+    where its bisection converges it meets the certified optimum (measured: 7 of 8 here; seed 6 stops
+    at 3.906, twice the optimum 1.655 that an explicit gain achieves, exactly certified)."""
+    tight = 0
+    for seed in range(8):
+        mode = random_modes(seed)[0]
+        opt = optimal_level(JumpSystem(*mode, [[0.0]]), lmi6=False)
+        gam = state_feedback_by_sb10ad(mode, 1e-4)
+        assert opt.gamma_lower <= gam
+        tight += gam <= opt.gamma * (1 + 1e-3)
+    assert tight >= 7
+
+
+@pytest.mark.parametrize("Q", [[[-1.0, 1.0], [0.01, -0.01]], [[-5.0, 5.0], [2.0, -2.0]], [[-0.1, 0.05, 0.05], [1.0, -2.0, 1.0], [0.0, 3.0, -3.0]]])
+def test_identical_modes_give_the_one_mode_optimum(Q):
+    mode = random_modes(11, m=2)[0]
+    N = len(Q)
+    one = optimal_level(JumpSystem(*mode, [[0.0]]), lmi6=False)
+    many = optimal_level(JumpSystem(*[[M] * N for M in mode], Q), lmi6=False)
+    assert many.gamma_lower <= one.gamma and one.gamma_lower <= many.gamma  # the two brackets overlap
+
+
+def test_one_gain_in_every_mode_gives_its_hinf_norm():
+    mode = random_modes(5)[0]
+    s = synthesize(JumpSystem(*mode, [[0.0]]), factor=1.2)
+    K = s.gains[0]
+    norm = hinf_norm(closed_loop(mode, K)).value
+    jump = JumpSystem(*[[M] * 3 for M in mode], [[-2.0, 1.0, 1.0], [0.5, -0.5, 0.0], [0.0, 4.0, -4.0]])
+    lev = attenuation_level(jump, K)
+    assert lev.lower <= norm <= lev.value
+
+
+@SETTINGS
+@given(st.integers(0, 10_000))
+def test_designed_gains_never_beat_the_proven_bound(seed):
+    modes = random_modes(seed, N=2, m=2)
+    system = JumpSystem(*zip(*modes), [[-1.0, 1.0], [0.3, -0.3]])
+    s = synthesize(system, lmi6=False)
+    assert s.gamma / s.gamma_lower - 1 <= 1e-4
+    assert s.gamma_lower <= s.gains_level.value <= s.gamma_design
+    assert s.gains_level.lower <= s.gains_level.value <= s.gains_level.lower * (1 + 1e-4)
+    quadratic = optimal_level(system, common=True, lmi6=False)
+    assert s.gamma_lower <= quadratic.gamma  # one S and one gain cannot do better than mode-dependent gains
+
+
+def test_rounded_gains_are_evaluated_like_any_others(plants, params):
+    from replication.design import jump_system
+
+    system = jump_system(params, plants)
+    s = synthesize(system)
+    rounded = [np.array([float(f"{v:.10g}") for v in np.ravel(k)]) for k in s.gains]
+    lev = attenuation_level(system, rounded)
+    assert lev.value / lev.lower - 1 <= 1e-4
+    assert lev.value == pytest.approx(s.gains_level.value, rel=1e-6)
+
+
+def test_the_notes_mjc_bracket(plants, params):
+    from replication.design import jump_system
+
+    s = synthesize(jump_system(params, plants))
+    assert 23.189 < s.gamma_lower < s.gamma < 23.191
+    assert isinstance(s.estimates["lmi6"], float) and s.estimates["lmi6"] == pytest.approx(s.gamma, rel=1e-4)
+    assert "exact rational arithmetic" in s.proofs["upper"] and "Farkas" in s.proofs["lower"]
+
+
+def test_given_level_designs_there_or_proves_infeasibility(plants):
+    system = JumpSystem.from_plants([plants[0]], [[0.0]])
+    s = synthesize(system, gamma=25.0)
+    assert s.gamma_design == 25.0 and s.gains_level.value <= 25.0
+    with pytest.raises(InfeasibleError, match="^gamma: 15 is not achievable") as info:
+        synthesize(system, gamma=15.0)
+    assert info.value.proof.level > 15.0
+
+
+def test_cross_term_is_removed_not_rejected():
+    A, B, G, C, D = random_modes(3, m=1)[0]
+    rng = np.random.default_rng(0)
+    C = C + np.vstack([np.zeros((2, 3)), rng.normal(size=(1, 3))])  # D^T C != 0
+    s = synthesize(JumpSystem(A, B, G, C, D, [[0.0]]))
+    assert s.gamma_lower <= s.gains_level.value <= s.gamma_design
+    # the same problem by the explicit change of variables u = v - F x
+    F = np.linalg.solve(D.T @ D, D.T @ C)
+    t = optimal_level(JumpSystem(A - B @ F, B, G, C - D @ F, D, [[0.0]]), lmi6=False)
+    assert s.gamma_lower <= t.gamma and t.gamma_lower <= s.gamma
+
+
+def test_unstabilizable_mode_is_one_clear_error():
+    A = np.diag([1.0, -1.0])
+    B = np.array([[0.0], [1.0]])  # the unstable state is not controllable
+    with pytest.raises(InfeasibleError, match="not stabilizable.*mode 1"):
+        synthesize(JumpSystem(A, B, np.eye(2), np.vstack([np.eye(2), np.zeros((1, 2))]), np.array([[0.0], [0.0], [1.0]]), [[0.0]]))
+
+
+def test_unstable_gains_have_an_infinite_level(plants):
+    system = JumpSystem.from_plants(plants, [[-1.0, 1.0], [0.01, -0.01]])
+    lev = attenuation_level(system, [np.zeros((1, 4))] * 2)
+    assert not lev.mean_square_stable and lev.value == lev.lower == float("inf")
+
+
+# --------------------------------------------------------------------------------------------
+# the proofs: tampering is caught by the exact checks
+
+
+def _mjc_optimum(plants):
+    system = JumpSystem.from_plants(plants, [[-1.0, 1.0], [0.01, -0.01]])
+    return system, optimal_level(system, lmi6=False)
+
+
+def test_a_tampered_upper_certificate_fails(plants):
+    system, opt = _mjc_optimum(plants)
+    up = opt.upper_proof
+    assert cert.upper_proof(system.modes, system.Q, up.gains, [up.T.T @ x @ up.T for x in up.X], up.level, "again", up.T) is not None
+    below = opt.gamma_lower
+    assert cert.upper_proof(system.modes, system.Q, up.gains, [up.T.T @ x @ up.T for x in up.X], below, "below", up.T) is None
+    worse = [k * 1.5 for k in up.gains]
+    assert cert.upper_proof(system.modes, system.Q, worse, [up.T.T @ x @ up.T for x in up.X], up.level, "other gains", up.T) is None
+
+
+def test_a_farkas_certificate_does_not_prove_an_achievable_level(plants):
+    from replication.numerics.candidates import farkas_candidate
+
+    system, opt = _mjc_optimum(plants)
+    family = cert.mode_dependent(system.Q)
+    T = opt.lower_proof.T
+    Z = farkas_candidate(system.modes, family, opt.gamma_lower, T)
+    assert cert.lower_proof(system.modes, family, opt.gamma_lower, Z, "again", T) is not None
+    # the same certificate cannot prove a level above the optimum: c turns negative exactly
+    assert cert.lower_proof(system.modes, family, opt.gamma * 1.01, Z, "above", T) is None
+
+
+def test_exact_positive_definiteness_is_exact():
+    tiny = np.array([[1.0, 0.0], [0.0, 1e-300]])
+    assert positive_definite(exact(tiny))
+    assert not positive_definite(exact(np.array([[1.0, 1.0], [1.0, 1.0 - 2.0**-52]])))  # det < 0 by one ulp
+    assert positive_definite(exact(np.array([[1.0, 1.0], [1.0, 1.0 + 2.0**-52]])))
+
+
+# --------------------------------------------------------------------------------------------
+# Newton's method
+
+
+def test_coupled_lyapunov_solves_its_equations():
+    rng = np.random.default_rng(1)
+    F = [rng.normal(size=(3, 3)) - 3 * np.eye(3) for _ in range(3)]
+    Q = np.array([[-1.0, 0.5, 0.5], [0.2, -0.2, 0.0], [1.0, 1.0, -2.0]])
+    rhs = [np.eye(3), np.diag([1.0, 2.0, 3.0]), -np.eye(3)]
+    X = coupled_lyapunov(F, Q, rhs)
+    for i in range(3):
+        assert np.allclose(F[i].T @ X[i] + X[i] @ F[i] + sum(Q[i, j] * X[j] for j in range(3)), rhs[i], atol=1e-12)
+
+
+def test_newton_matches_scipy_on_one_mode():
+    from scipy.linalg import solve_continuous_are
+
+    A, B, G, C, D = random_modes(2)[0]
+    R = D.T @ D
+    X_are = solve_continuous_are(A, B, C.T @ C, R)
+    r = newton([A], [-B @ np.linalg.solve(R, B.T)], [C.T @ C], np.zeros((1, 1)), [X_are * 1.3])
+    assert r.X is not None and np.allclose(r.X[0], X_are, rtol=1e-9, atol=1e-12)
+
+
+# --------------------------------------------------------------------------------------------
+# the API's own errors
+
+
+@pytest.mark.parametrize(
+    "change, match",
+    [
+        ({"A": [[1.0, 2.0]]}, "^A: must be square"),
+        ({"B": np.ones((3, 1))}, "^B: mode 1 has shape"),
+        ({"G": [[np.nan], [1.0]]}, "^G: mode 1 has a non-finite entry"),
+        ({"Q": [[-1.0, 2.0], [0.0, 0.0]]}, "^Q: row 1 sums to 1"),
+        ({"Q": [[1.0, -1.0], [0.0, 0.0]]}, "^Q: the rate q_12 = -1 is negative"),
+        ({"D": np.zeros((2, 1))}, "^D: R_1 = D_1\\^T D_1 is not positive definite"),
+        ({"A": "abc"}, "^A: expected"),
+    ],
+)
+def test_bad_systems_name_the_argument(change, match):
+    args = {"A": -np.eye(2), "B": [[0.0], [1.0]], "G": [[1.0], [0.0]], "C": [[1.0, 0.0], [0.0, 0.0]], "D": [[0.0], [1.0]], "Q": [[0.0]]}
+    args.update(change)
+    with pytest.raises(ConfigError, match=match):
+        JumpSystem(**args)
+
+
+@pytest.mark.parametrize("kwargs, match", [({"gamma": -1.0}, "^gamma: must be a positive"), ({"gamma": float("nan")}, "^gamma: must be a positive"), ({"factor": 0.5}, "^factor: must be at least 1"), ({"rtol": 0.0}, "^rtol")])
+def test_bad_synthesis_arguments_name_the_argument(kwargs, match):
+    system = JumpSystem(-np.eye(2), [[0.0], [1.0]], [[1.0], [0.0]], [[1.0, 0.0], [0.0, 0.0]], [[0.0], [1.0]], [[0.0]])
+    with pytest.raises(ConfigError, match=match):
+        synthesize(system, **kwargs)
+
+
+@pytest.mark.parametrize("gains, match", [([[1.0, 2.0, 3.0]], "^gains: mode 1 has shape"), ([np.zeros((1, 2))] * 3, "^gains: 3 gains given"), ([[np.inf, 0.0]], "^gains: mode 1 has a non-finite")])
+def test_bad_gains_name_the_argument(gains, match):
+    system = JumpSystem(-np.eye(2), [[0.0], [1.0]], [[1.0], [0.0]], [[1.0, 0.0], [0.0, 0.0]], [[0.0], [1.0]], [[0.0]])
+    with pytest.raises(ConfigError, match=match):
+        attenuation_level(system, gains)
