@@ -23,6 +23,7 @@ import cvxpy as cp
 import numpy as np
 from scipy.linalg import matrix_balance
 
+from . import interrupt
 from .augmentation import AugmentedPlant
 from .errors import SolverFailure
 
@@ -122,7 +123,7 @@ def solve(problem: cp.Problem, what: str, solvers=None) -> str:
             continue
         for options in _SOLVER_OPTIONS.get(name, ({},)):
             try:
-                with warnings.catch_warnings():
+                with warnings.catch_warnings(), interrupt.deferred():  # a solver must not trap Ctrl-C (SCS does): signals wait for the solve
                     warnings.simplefilter("ignore")
                     problem.solve(solver=name, **options)
             except cp.error.SolverError as exc:
