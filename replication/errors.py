@@ -1,8 +1,28 @@
-"""Errors of the package, each naming what went wrong first."""
+"""Errors of the package, each naming what went wrong first, and the command line's one-line report."""
 
 from __future__ import annotations
 
-__all__ = ["ConfigError", "SolverFailure", "VerificationError", "InfeasibleError", "report"]
+import os
+import re
+from contextlib import contextmanager
+from contextvars import ContextVar
+
+__all__ = ["ConfigError", "SolverFailure", "VerificationError", "InfeasibleError", "report", "failure_context", "brief", "EXIT_CHECK_FAILED", "EXIT_BAD_INPUT", "EXIT_NUMERICAL"]
+
+EXIT_CHECK_FAILED = 1
+"""Exit status of a check that did not hold."""
+
+EXIT_BAD_INPUT = 2
+"""Exit status for bad input: a parameter, an option, a file."""
+
+EXIT_NUMERICAL = 3
+"""Exit status for a numerical failure: a solver, an infeasible level, a verification."""
+
+TRACEBACK_ENV = "REPLICATE_TRACEBACK"
+"""Set this environment variable to 1 to get the traceback of an unexpected error instead of its one line."""
+
+BRIEF_CHARS = 200
+"""Longest excerpt of an exception's message in the one-line report."""
 
 
 class ConfigError(ValueError):
@@ -24,19 +44,92 @@ class VerificationError(RuntimeError):
     """Two independent methods disagree beyond tolerance: the number is not reported."""
 
 
-def report(fn, *args) -> int:
-    """Run a command ``fn(*args)``; on a failure of this package print one line on stderr.
+_CONTEXT: ContextVar[dict | None] = ContextVar("replication_failure_context", default=None)
 
-    Returns ``fn``'s exit status, 2 for bad input (:class:`ConfigError`), 3 when a solver
-    failed, a level was infeasible or a verification did not pass.
+
+@contextmanager
+def failure_context(stage: str, advice: str = ""):
+    """Say, in the report of a numerical failure inside the block, where it happened and what to change.
+
+    Yields the context (a dict); a caller may update its ``"stage"`` as the computation advances.
+    """
+    context = {"stage": stage, "advice": advice}
+    token = _CONTEXT.set(context)
+    try:
+        yield context
+    except Exception as exc:
+        if not hasattr(exc, "failure_context"):  # the innermost context names the stage
+            try:
+                exc.failure_context = dict(context)
+            except AttributeError:
+                pass
+        raise
+    finally:
+        _CONTEXT.reset(token)
+
+
+def _detail(inside: str) -> bool:
+    """A parenthesised part that is detail: options or attempts (``:;{'=``), or a number among words."""
+    return bool(re.search(r"[:;{'=]", inside)) or (" " in inside.strip() and bool(re.search(r"\d", inside)))
+
+
+def brief(message: str, limit: int = BRIEF_CHARS) -> str:
+    """The first clause of a long one-line message: parenthesised details and repeated attempts dropped.
+
+    A solver failure lists every attempt (solver, options, margin) and can run
+    to kilobytes; its first clause names the LMI and what went wrong.
+    """
+    text = " ".join(str(message).split())
+    previous = None
+    while previous != text:  # drop (nested) parenthesised details, innermost first: options, attempts, "margin 1e-08"
+        previous, text = text, re.sub(r"\s*\(([^()]*)\)", lambda m: "" if _detail(m[1]) else m[0].replace("(", "\x01").replace(")", "\x02"), text)
+    text = text.replace("\x01", "(").replace("\x02", ")")
+    text = text.split("; ")[0].strip() or " ".join(str(message).split())
+    return text if len(text) <= limit else text[: limit - 3].rstrip() + "..."
+
+
+def _numerical(exc: BaseException) -> bool:
+    return isinstance(exc, (SolverFailure, VerificationError, InfeasibleError, ArithmeticError, ValueError, MemoryError)) or type(exc).__name__ == "SolverError"
+
+
+def _failure_line(exc: BaseException) -> str:
+    context = getattr(exc, "failure_context", None) or _CONTEXT.get() or {}
+    what = {SolverFailure: "the solver failed", InfeasibleError: "infeasible", VerificationError: "a verification did not pass", MemoryError: "out of memory"}
+    kind = next((v for k, v in what.items() if isinstance(exc, k)), "numerical failure" if _numerical(exc) else f"unexpected {type(exc).__name__}")
+    where = context.get("stage") or "computation"
+    line = f"{where}: {kind}: {brief(exc) or type(exc).__name__}"
+    if context.get("advice"):
+        line += f". {context['advice']}"
+    if not _numerical(exc):
+        line += f" (set {TRACEBACK_ENV}=1 for the traceback)"
+    return line
+
+
+def report(fn, *args) -> int:
+    """Run a command ``fn(*args)``; on a failure print one line on stderr and return the exit status.
+
+    Returns ``fn``'s exit status, :data:`EXIT_BAD_INPUT` (2) for bad input
+    (:class:`ConfigError`, or a file that cannot be read or written),
+    :data:`EXIT_NUMERICAL` (3) when a solver failed, a level was infeasible, a
+    verification did not pass or the numerics failed otherwise (the line
+    names the stage and, under :func:`failure_context`, what to change).
+    Another exception is reported the same way with status 3, unless the
+    environment variable :data:`TRACEBACK_ENV` is set. Interruptions
+    (``KeyboardInterrupt``) propagate.
     """
     import sys
 
     try:
         return fn(*args)
     except ConfigError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    except (SolverFailure, VerificationError, InfeasibleError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 3
+        print(f"error: {' '.join(str(exc).split())}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except OSError as exc:
+        where = exc.filename if exc.filename is not None else "a file"
+        print(f"error: {where}: {exc.strerror or brief(exc)}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except Exception as exc:
+        if not _numerical(exc) and os.environ.get(TRACEBACK_ENV):
+            raise
+        print(f"error: {_failure_line(exc)}", file=sys.stderr)
+        return EXIT_NUMERICAL
