@@ -33,10 +33,38 @@ __all__ = [
     "default_parameters",
     "load_config",
     "parameters_from_mapping",
+    "parameters_from_record",
+    "Range",
+    "PHYSICAL_RANGES",
+    "CONTROLLABILITY_RTOL",
+    "CONFIG_MAX_BYTES",
+    "uncontrollable_modes",
+    "validate_physical",
+    "changes_from_printed",
 ]
 
 MODES = ("folded", "open")
 """The two wing states, in the Note's order: mode 1 = folded, mode 2 = open."""
+
+
+def _shown(value, limit: int = 60) -> str:
+    """``repr(value)``, cut to ``limit`` characters (messages stay short whatever the input)."""
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def _number(value, name: str, source: str | None = None) -> float:
+    """``value`` as a finite float; otherwise a :class:`ConfigError` naming ``name`` (and ``source``)."""
+    message = f"{name}: must be a finite number, got {_shown(value)}" + (f" ({source})" if source else "")
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ConfigError(message)
+    try:
+        number = float(value)
+    except OverflowError:
+        raise ConfigError(message) from None
+    if not math.isfinite(number):
+        raise ConfigError(message)
+    return number
 
 
 @dataclass(frozen=True)
@@ -164,7 +192,7 @@ class Reading:
         for name, choices in READING_CHOICES.items():
             value = getattr(self, name)
             if value not in choices:
-                raise ConfigError(f"reading.{name}: {value!r} is not one of {', '.join(map(repr, choices))}")
+                raise ConfigError(f"reading.{name}: {_shown(value)} is not one of {', '.join(map(repr, choices))}")
 
     def changes(self) -> dict[str, str]:
         """The fields that differ from the as-printed reading."""
@@ -251,9 +279,7 @@ class Parameters:
 
     def __post_init__(self) -> None:
         for name in ("lx", "tau", "beta", "rho", "lift_step", "pitch_step", "t_deploy", "alpha0_deg", "g", "duration"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-                raise ConfigError(f"{name}: must be a finite number, got {value!r}")
+            _number(getattr(self, name), name)
         if self.tau <= 0:
             raise ConfigError(f"tau: the servo time constant must be positive, got {self.tau!r}")
         if self.rho == 0:
@@ -336,9 +362,7 @@ def parameters_from_mapping(config: dict, source: str = "config") -> Parameters:
     changes: dict = {}
     for key, value in config.items():
         if key in _SCALAR_KEYS:
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ConfigError(f"{key}: must be a number, got {value!r} ({source})")
-            changes[key] = float(value)
+            changes[key] = _number(value, key, source)
         elif key == "Q":
             changes["Q"] = value
         elif key in MODES:
@@ -348,9 +372,7 @@ def parameters_from_mapping(config: dict, source: str = "config") -> Parameters:
             for entry, number in value.items():
                 if entry not in _PLANT_KEYS:
                     raise ConfigError(f"{key}.{entry}: unknown Table 1 entry; known: {', '.join(_PLANT_KEYS)} ({source})")
-                if isinstance(number, bool) or not isinstance(number, (int, float)) or not math.isfinite(number):
-                    raise ConfigError(f"{key}.{entry}: must be a finite number, got {number!r} ({source})")
-                plant[entry] = float(number)
+                plant[entry] = _number(number, f"{key}.{entry}", source)
             changes[key] = replace(_default_plant(key), **plant)
         elif key == "reading":
             if not isinstance(value, dict):
@@ -366,25 +388,270 @@ def parameters_from_mapping(config: dict, source: str = "config") -> Parameters:
     return Parameters(**changes)
 
 
+CONFIG_MAX_BYTES = 1 << 20
+"""Largest configuration file read, bytes (1 MiB; the Note's overrides take a few hundred)."""
+
+
 def load_config(path: str | Path | None) -> Parameters:
     """Read a TOML file of overrides; ``None`` gives the printed parameters.
+
+    The file is UTF-8 text (a leading byte-order mark is accepted) of at most
+    :data:`CONFIG_MAX_BYTES` bytes.
 
     Raises
     ------
     ConfigError
-        If the file is missing, is not valid TOML, or holds an invalid key.
+        If the file is missing, unreadable, too large, not UTF-8, not valid
+        TOML, or holds an invalid key.
     """
     if path is None:
         return default_parameters()
-    path = Path(path)
-    try:
-        text = path.read_bytes().decode("utf-8")
-    except FileNotFoundError:
-        raise ConfigError(f"{path}: config file not found") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"{path}: cannot read config file ({exc})") from None
+    from .files import read_text
+
+    text = read_text(path, CONFIG_MAX_BYTES, "config file")
     try:
         config = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{path}: TOML syntax error: {exc}") from None
+    except (ValueError, RecursionError) as exc:  # an integer of thousands of digits, nesting deeper than the parser's stack
+        raise ConfigError(f"{path}: TOML the parser cannot read ({type(exc).__name__}: {exc})") from None
     return parameters_from_mapping(config, source=str(path))
+
+
+# --------------------------------------------------------------------------------------------
+# physical sense
+
+
+@dataclass(frozen=True)
+class Range:
+    """A documented physical range ``low <= x <= high`` (``<`` where open).
+
+    Attributes
+    ----------
+    low, high : float
+        Bounds, in ``unit``.
+    unit : str
+        Unit of the parameter ("" for dimensionless).
+    meaning : str
+        What the parameter is and why the bounds.
+    low_open, high_open : bool
+        Strict inequality at that end.
+    """
+
+    low: float
+    high: float
+    unit: str
+    meaning: str
+    low_open: bool = False
+    high_open: bool = False
+
+    def holds(self, x: float) -> bool:
+        """``x`` lies in the range."""
+        above = x > self.low if self.low_open else x >= self.low
+        below = x < self.high if self.high_open else x <= self.high
+        return above and below
+
+    def text(self, name: str) -> str:
+        """The range as an inequality on ``name``, e.g. ``1e-04 <= tau <= 10 s``."""
+        lo, hi = ("<" if self.low_open else "<="), ("<" if self.high_open else "<=")
+        return f"{self.low:g} {lo} {name} {hi} {self.high:g}" + (f" {self.unit}" if self.unit else "")
+
+
+PHYSICAL_RANGES: dict[str, Range] = {
+    "Table 1 entry": Range(-1e6, 1e6, "its Table 1 unit", "every entry of Table 1, in both wing states"),
+    "Zw": Range(-1e6, 0.0, "1/s", "heave damping: lift grows with the angle of attack", high_open=True),
+    "Mq": Range(-1e6, 0.0, "1/s", "pitch damping", high_open=True),
+    "U0": Range(0.0, 1e4, "ft/s", "air speed U_0 = (Z_q + U_0) - Z_q: forward flight", low_open=True),
+    "lx": Range(-100.0, 100.0, "ft", "accelerometer location: within the airframe"),
+    "tau": Range(1e-4, 10.0, "s", "elevon servo time constant"),
+    "beta": Range(1e-3, 1e4, "", "weight on the integrated tracking error"),
+    "rho": Range(1e-3, 1e5, "", "weight on the elevon command"),
+    "q_ij": Range(0.0, 1e3, "1/s", "transition rate between the wing states (i != j)", low_open=True),
+    "lift_step": Range(-1e6, 1e6, "ft/s^2", "lift disturbance at wing opening"),
+    "pitch_step": Range(-1e6, 1e6, "rad/s^2", "pitch disturbance at wing opening"),
+    "t_deploy": Range(0.0, 1e3, "s", "deployment instant"),
+    "alpha0_deg": Range(-90.0, 90.0, "deg", "initial angle of attack"),
+    "g": Range(0.0, 1e3, "ft/s^2", "one g", low_open=True),
+    "duration": Range(0.0, 10.0, "s", "deployment duration (each of the duration study too)", low_open=True),
+    "plot_window": Range(0.0, 1e3, "s", "window of Figs. 1b-1c (start before end)"),
+}
+"""Where the model makes physical sense; :func:`validate_physical` refuses parameters outside."""
+
+CONTROLLABILITY_RTOL = 1e-10
+"""Rank tolerance of the controllability test: ``sigma_min([A - sI, B]) <= rtol ||[A, B]||`` (balanced state).
+
+The Note's plant has ratios above 1e-2 in both wing states, and every reading of the forensics
+registry but one above 1e-6; the exception, the q-entry ``Z_q + U_0 - l_x M_q`` of ``C_a``, gives 2e-18."""
+
+
+def _check_range(name: str, value: float, key: str | None = None) -> None:
+    r = PHYSICAL_RANGES[key or name]
+    if not r.holds(value):
+        raise ConfigError(f"{name}: {value:g}{' ' + r.unit if r.unit and key != 'Table 1 entry' else ''} is outside the physical range {r.text(name)} ({r.meaning})")
+
+
+def uncontrollable_modes(A, B, rtol: float = CONTROLLABILITY_RTOL) -> list[complex]:
+    """Eigenvalues ``s`` of ``A`` at which ``rank [A - s I, B] < n`` (the Popov-Belevitch-Hautus test).
+
+    Parameters
+    ----------
+    A : array_like, (n, n)
+    B : array_like, (n, m)
+    rtol : float
+        ``[A - s I, B]`` is rank deficient when its smallest singular value is at most
+        ``rtol`` times the 2-norm of ``[A, B]``, on the state balanced by
+        :func:`scipy.linalg.matrix_balance` (the plant's entries span 1e-2 to 1e3).
+
+    Returns
+    -------
+    list of complex
+        The uncontrollable modes; empty when ``(A, B)`` is controllable.
+    """
+    from scipy.linalg import matrix_balance
+
+    A, B = np.asarray(A, dtype=float), np.asarray(B, dtype=float)
+    _, (scale, _) = matrix_balance(np.abs(A), permute=False, separate=True)
+    As, Bs = A / scale[:, None] * scale[None, :], B / scale[:, None]
+    n = A.shape[0]
+    size = np.linalg.norm(np.hstack([As, Bs]), 2)
+    return [complex(s) for s in np.linalg.eigvals(As) if np.linalg.svd(np.hstack([As - s * np.eye(n), Bs]), compute_uv=False)[-1] <= rtol * size]
+
+
+def _elevon(params: Parameters) -> None:
+    """Each wing state: ``(A_i + q_ii/2 I, B_i)`` stabilizable, then ``(A_i, B_i)`` controllable from the elevon."""
+    from .augmentation import augmented_plant
+
+    for mode, qii in zip(MODES, np.diag(params.Q_effective)):
+        plant = augmented_plant(params, mode)
+        stuck = uncontrollable_modes(plant.A, plant.B)
+        if not stuck:
+            continue
+        names = f"{mode}.Zde, {mode}.Mde"
+        unstable = [s for s in stuck if s.real + qii / 2 >= 0]
+        s = (unstable or stuck)[0]
+        at = f"s = {s.real:.4g}{s.imag:+.4g}j"
+        if unstable:
+            raise ConfigError(
+                f"{names}: the pair (A + q_ii/2 I, B) of the wing state {mode} is not stabilizable: the elevon cannot move its mode at {at}, "
+                f"unstable even with the shift q_ii/2 = {qii / 2:g} 1/s, so LMI (6) has no solution"
+            )
+        n = plant.A.shape[0]
+        raise ConfigError(f"{names}: the augmented plant of the wing state {mode} is not controllable from the elevon (rank [A - sI, B] < {n} at {at}): the elevon must act in every wing state")
+
+
+def validate_physical(params: Parameters) -> Parameters:
+    """Refuse parameters where the model stops making physical sense, before anything is solved.
+
+    Checks, in order: every Table 1 entry finite and within
+    :data:`PHYSICAL_RANGES` ``["Table 1 entry"]``; the signs of ``Z_w`` and
+    ``M_q`` (damping) and the air speed ``U_0``; ``l_x``, ``tau``, ``beta``,
+    ``rho``, the transition rates and the Sec. IV.B scenario within their
+    ranges; then, in each wing state and under the parameters' reading, the
+    pair ``(A_i + q_ii/2 I, B_i)`` of LMI (6) stabilizable and the augmented
+    plant controllable from the elevon (:func:`uncontrollable_modes`).
+
+    Returns
+    -------
+    Parameters
+        ``params``, unchanged.
+
+    Raises
+    ------
+    ConfigError
+        Naming the parameter (``tau``, ``folded.Zw``, ``folded.Zde, folded.Mde``, ...) and the range.
+    """
+    for mode in MODES:
+        sp = getattr(params, mode)
+        for entry in _PLANT_KEYS:
+            _check_range(f"{mode}.{entry}", _number(getattr(sp, entry), f"{mode}.{entry}"), "Table 1 entry")
+        _check_range(f"{mode}.Zw", sp.Zw, "Zw")
+        _check_range(f"{mode}.Mq", sp.Mq, "Mq")
+        _check_range(f"{mode}.ZqU0 - {mode}.Zq", sp.U0, "U0")
+    for name in ("lx", "tau", "beta", "rho", "lift_step", "pitch_step", "t_deploy", "alpha0_deg", "g", "duration"):
+        _check_range(name, getattr(params, name))
+    Q = params.Q_matrix
+    for i, j in ((0, 1), (1, 0)):
+        _check_range(f"Q.{i + 1}{j + 1}", float(Q[i, j]), "q_ij")
+    for k, d in enumerate(params.durations):
+        _check_range(f"durations[{k}]", _number(d, f"durations[{k}]"), "duration")
+    window = [_number(t, f"plot_window[{k}]") for k, t in enumerate(params.plot_window)]
+    for k, t in enumerate(window):
+        _check_range(f"plot_window[{k}]", t, "plot_window")
+    if len(window) != 2 or window[0] >= window[1]:
+        raise ConfigError(f"plot_window: must be (start, end) with start < end, got {tuple(params.plot_window)!r}")
+    _elevon(params)
+    return params
+
+
+def changes_from_printed(params: Parameters) -> list[str]:
+    """The parameters that differ from the Note's printed ones, as ``name = value (printed x)``."""
+    default = default_parameters()
+    out = []
+    for f in fields(Parameters):
+        mine, printed = getattr(params, f.name), getattr(default, f.name)
+        if f.name in MODES or f.name == "reading":
+            out += [f"{f.name}.{g.name} = {getattr(mine, g.name)!r} (printed {getattr(printed, g.name)!r})" for g in fields(mine) if getattr(mine, g.name) != getattr(printed, g.name)]
+        elif mine != printed:
+            out.append(f"{f.name} = {mine!r} (printed {printed!r})")
+    return out
+
+
+# --------------------------------------------------------------------------------------------
+# the parameters a results file records
+
+
+def _snap(value, printed):
+    """A recorded value (10 significant digits) read as the printed one when it rounds to it."""
+    from .pipeline import jsonable
+
+    if isinstance(value, (list, tuple)) and isinstance(printed, (list, tuple)) and len(value) == len(printed):
+        return [_snap(v, p) for v, p in zip(value, printed)]
+    if isinstance(value, (int, float)) and not isinstance(value, bool) and isinstance(printed, float) and jsonable(printed) == value:
+        return printed
+    return value
+
+
+def parameters_from_record(record, source: str = "parameters") -> Parameters:
+    """The :class:`Parameters` a results file records (``results["parameters"]``).
+
+    ``run`` records :func:`dataclasses.asdict` of its parameters rounded to
+    10 significant digits (:func:`replication.pipeline.jsonable`). A recorded
+    value that rounds to the printed one is read as the printed one (so that
+    ``tau = 1/30`` is recomputed exactly); another value is read as recorded.
+
+    Raises
+    ------
+    ConfigError
+        Named ``source.<field>``: a missing or unknown field, a wrong type, an invalid value.
+    """
+    if not isinstance(record, dict):
+        raise ConfigError(f"{source}: must be a table of parameters, got {type(record).__name__}")
+    names = [f.name for f in fields(Parameters)]
+    for name in names:
+        if name not in record:
+            raise ConfigError(f"{source}.{name}: missing")
+    for name in record:
+        if name not in names:
+            raise ConfigError(f"{source}.{name}: unknown parameter")
+    default = default_parameters()
+    values: dict = {}
+    for name in names:
+        value, printed = record[name], getattr(default, name)
+        if name in MODES or name == "reading":
+            cls = ShortPeriod if name in MODES else Reading
+            known = [g.name for g in fields(cls)]
+            if not isinstance(value, dict) or sorted(value) != sorted(known):
+                raise ConfigError(f"{source}.{name}: must be a table of exactly {', '.join(known)}")
+            if cls is Reading:
+                values[name] = Reading(**value)
+            else:
+                values[name] = ShortPeriod(**{g: _number(_snap(value[g], getattr(printed, g)), f"{source}.{name}.{g}") for g in known})
+        elif name == "Q":
+            values[name] = _snap(value, [list(row) for row in printed])
+        elif isinstance(printed, tuple):
+            if not isinstance(value, list):
+                raise ConfigError(f"{source}.{name}: must be a list of numbers, got {value!r}")
+            values[name] = tuple(_number(v, f"{source}.{name}[{k}]") for k, v in enumerate(_snap(value, printed)))
+        else:
+            values[name] = _number(_snap(value, printed), f"{source}.{name}")
+    return Parameters(**values)
