@@ -55,6 +55,7 @@ import numpy as np
 from scipy.linalg import expm
 
 from .augmentation import DEG, AugmentedPlant, augmented_plant, augmented_plants
+from .budget import check_size
 from .deterministic import closed_loop_norm
 from .errors import ConfigError, SolverFailure, VerificationError, report
 from .markov import validate_rate_matrix
@@ -97,6 +98,8 @@ __all__ = [
     "validate_moments",
     "random_deployment",
     "montecarlo",
+    "estimated_bytes",
+    "estimated_seconds",
     "add_parser",
     "main",
 ]
@@ -106,6 +109,14 @@ DEFAULT_HORIZON = 300.0
 
 DEFAULT_STEP = 0.01
 """Grid step, s."""
+
+PATH_FLOATS = 32
+"""Floats held per sample path besides its switch steps (state, the two step buffers, energies): measured,
+378 B per path at the defaults (peak resident memory, 2,000 against 20,000 paths), switch steps included."""
+
+SECONDS_PER_PATH_STEP = 1.5e-7
+"""Computing time per path and grid step of the whole study: measured 4.1 ms per path at the default
+30,000 steps (2,000 against 20,000 paths, one core of a 2-core machine)."""
 
 EPS_LADDER = (0.003, 0.01, 0.03, 0.1, 0.3, 1.0)
 """Candidate margins: the worst-case feedback is designed at ``gamma = level (1 + eps)`` (:func:`choose_eps`)."""
@@ -1820,6 +1831,24 @@ def figure(result: dict):
     return fig
 
 
+def estimated_bytes(paths: int, horizon: float, step: float, Q) -> float:
+    """Memory the sample paths of :func:`montecarlo` need, bytes: ``8 paths (PATH_FLOATS + switches)``.
+
+    ``switches`` bounds the switch steps a path keeps (:func:`_switch_steps`):
+    twice the mean number of switches over the horizon (a cycle of the chain
+    lasts ``1/q12 + 1/q21``) plus 10, at most one per grid step.
+    """
+    Qa = np.asarray(Q, dtype=float)
+    cycle = 1.0 / Qa[0, 1] + 1.0 / Qa[1, 0]
+    switches = min(horizon / step + 1.0, 4.0 * horizon / cycle + 10.0)
+    return 8.0 * paths * (PATH_FLOATS + switches)
+
+
+def estimated_seconds(paths: int, horizon: float, step: float) -> float:
+    """Computing time of :func:`montecarlo`, s: ``paths (horizon / step) SECONDS_PER_PATH_STEP``."""
+    return paths * (horizon / step) * SECONDS_PER_PATH_STEP
+
+
 def add_parser(subparsers) -> argparse.ArgumentParser:
     """Add ``montecarlo [--paths N] [--seed S] [--out DIR]`` to an argparse ``subparsers``."""
     p = subparsers.add_parser("montecarlo", help="Monte Carlo of the jump closed loop: energy gains vs the stochastic levels, random deployment; writes montecarlo.json")
@@ -1847,6 +1876,9 @@ def _main(args) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise ConfigError(f"--out: {out} exists and is not a directory")
+    horizon, step = _positive(getattr(args, "horizon", DEFAULT_HORIZON), "horizon"), _positive(getattr(args, "step", DEFAULT_STEP), "step")
+    if isinstance(args.paths, int) and args.paths >= 1:
+        check_size("--paths", args.paths, estimated_bytes(args.paths, horizon, step, params.Q_matrix), estimated_seconds(args.paths, horizon, step))
     bar = None if getattr(args, "quiet", False) else ProgressBar()
     start = time.perf_counter()
     result = montecarlo(params, paths=args.paths, seed=args.seed, horizon=getattr(args, "horizon", DEFAULT_HORIZON), step=getattr(args, "step", DEFAULT_STEP), progress=bar)

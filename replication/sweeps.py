@@ -117,13 +117,14 @@ import numpy as np
 import scipy.sparse as sp
 
 from .augmentation import AugmentedPlant, augmented_plants, control_weight
+from .budget import check_size, check_workers
 from .errors import ConfigError, InfeasibleError, SolverFailure
 from .parameters import MODES, Parameters, default_parameters
 from .riccati import coupled_riccati, coupled_riccati_gamma, sdh_riccati_gamma
 from .sdp import MARGIN, MARGIN_LADDER, check_symmetric, scale_plant, solve_with_margins, state_scaling, strictly_negative
 from .theorem import TheoremSolution, _couplings, lmi6_blocks, null_space_bases, solution_from_values, solve_lmi6
 
-__all__ = ["PARAMS", "RANGES", "BACKENDS", "ROUTES", "GAMMA_RTOL", "grid", "variant", "CompiledLMI6", "StructuredLMI6", "sweep", "limits", "figure", "add_parser", "main"]
+__all__ = ["PARAMS", "RANGES", "BACKENDS", "ROUTES", "GAMMA_RTOL", "grid", "variant", "CompiledLMI6", "StructuredLMI6", "sweep", "limits", "figure", "estimated_seconds", "add_parser", "main"]
 
 PARAMS = ("q12", "q21", "beta", "rho")
 """The parameters :func:`sweep` can move."""
@@ -978,6 +979,16 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     return p
 
 
+SECONDS_PER_POINT = 0.5
+"""Computing time of one point of a sweep (all three designs, certified): measured, 2.7-4.9 s for 9 points
+sequentially (``benchmarks/results/sweeps.json``, ``whole_sweep``)."""
+
+
+def estimated_seconds(points: int, jobs: int) -> float:
+    """Computing time of a sweep of ``points`` points on ``jobs`` workers, s (no more workers than cores count)."""
+    return points * SECONDS_PER_POINT / max(1, min(jobs, os.cpu_count() or 1))
+
+
 def _int_arg(name: str, text, least: int) -> int:
     try:
         value = int(str(text))
@@ -1059,13 +1070,16 @@ def main(args) -> int:
         Named ``--param``, ``--points``, ``--backend``, ``--jobs``, ``--scheduler`` or ``--out``.
     """
     if not isinstance(args, argparse.Namespace):
-        parser = argparse.ArgumentParser(prog="replicate")
+        from .cli import CommandLineParser
+
+        parser = CommandLineParser(prog="replicate")
         add_parser(parser.add_subparsers(dest="command", required=True))
         args = parser.parse_args(["sweep", *list(args)])
     if args.param not in PARAMS:
         raise ConfigError(f"--param: {args.param!r} is not one of {', '.join(PARAMS)}")
     points = _int_arg("--points", args.points, 2)
-    jobs = _int_arg("--jobs", getattr(args, "jobs", 2), 1)
+    jobs = check_workers("--jobs", _int_arg("--jobs", getattr(args, "jobs", 2), 1))
+    check_size("--points", points, needed_seconds=estimated_seconds(points, jobs))
     if args.backend not in BACKENDS:
         raise ConfigError(f"--backend: {args.backend!r} is not one of {', '.join(BACKENDS)}")
     if args.scheduler is not None and args.backend != "dask":

@@ -1,0 +1,80 @@
+"""Size bounds of the command line: memory and time a request would need, refused beyond a stated limit.
+
+``montecarlo --paths`` and ``sweep --points`` are bounded by estimates from
+measured costs (the estimates live with the computations,
+:func:`replication.montecarlo.estimated_bytes` and friends); worker counts are
+bounded by :data:`MAX_WORKERS`. A refusal is a
+:class:`~replication.errors.ConfigError` that names the option, the estimate
+and the bound.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+
+from .errors import ConfigError
+
+__all__ = ["MEMORY_FRACTION", "FALLBACK_MEMORY_BYTES", "TIME_LIMIT_S", "MAX_WORKERS", "memory_limit", "check_size", "check_workers"]
+
+MEMORY_FRACTION = 0.5
+"""Share of the machine's physical memory a request may need."""
+
+FALLBACK_MEMORY_BYTES = 4 << 30
+"""Memory limit where the machine's memory cannot be read (``os.sysconf``): 4 GiB."""
+
+TIME_LIMIT_S = 24 * 3600.0
+"""Longest estimated computation accepted: a day."""
+
+MAX_WORKERS = 64
+"""Most worker processes a command starts (``forensics --workers``, ``sweep --jobs``)."""
+
+
+def memory_limit() -> float:
+    """:data:`MEMORY_FRACTION` of the physical memory, bytes (:data:`FALLBACK_MEMORY_BYTES` if unknown)."""
+    try:
+        total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (AttributeError, ValueError, OSError):
+        return float(FALLBACK_MEMORY_BYTES)
+    return MEMORY_FRACTION * total if total > 0 else float(FALLBACK_MEMORY_BYTES)
+
+
+def _gib(n: float) -> str:
+    return f"{n / 2**30:.3g} GiB"
+
+
+def _hours(s: float) -> str:
+    return f"{s / 3600:.3g} h"
+
+
+def check_size(option: str, value: int, needed_bytes: float = 0.0, needed_seconds: float = 0.0) -> None:
+    """Refuse ``option value`` if its estimated memory or time exceeds the bounds.
+
+    Parameters
+    ----------
+    option : str
+        The option, e.g. ``"--paths"``.
+    value : int
+        Its value (for the message).
+    needed_bytes, needed_seconds : float
+        The estimates (``inf`` for an estimate that overflows).
+
+    Raises
+    ------
+    ConfigError
+        Named ``option``, with the estimate and the bound.
+    """
+    limit = memory_limit()
+    if not needed_bytes <= limit:
+        need = "more than can be counted" if not math.isfinite(needed_bytes) else f"about {_gib(needed_bytes)}"
+        raise ConfigError(f"{option}: {value} would need {need} of memory, above the bound of {_gib(limit)} ({MEMORY_FRACTION:g} of this machine's memory)")
+    if not needed_seconds <= TIME_LIMIT_S:
+        need = "longer than can be counted" if not math.isfinite(needed_seconds) else f"about {_hours(needed_seconds)}"
+        raise ConfigError(f"{option}: {value} would take {need}, above the bound of {_hours(TIME_LIMIT_S)} of estimated computing time")
+
+
+def check_workers(option: str, value: int) -> int:
+    """``value`` if it is between 1 and :data:`MAX_WORKERS`; otherwise a :class:`ConfigError` naming ``option``."""
+    if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= MAX_WORKERS:
+        raise ConfigError(f"{option}: must be an integer from 1 to {MAX_WORKERS} (processes), got {value!r}")
+    return value
