@@ -1,123 +1,109 @@
-"""Command line: ``python -m replication run | check`` (console script ``replicate``).
+"""Command line: ``python -m replication run | check | forensics | montecarlo | sweep`` (console script ``replicate``).
 
 ``run`` computes every section of the Note and writes ``results.json``,
 ``ledger.csv``, ``ledger.md``, ``fig1a``-``fig1c`` (``.png``, ``.svg``) and
-``timings.json`` into ``--out`` (default ``figures/``). Files are written to
-a temporary folder first and moved into place only when everything
-succeeded. ``check`` prints the ledger and exits 0 only if every row holds
-its declared status.
+``timings.json`` into ``--out`` (default ``figures/``). ``check`` verifies a
+results file (:func:`replication.ledger.verify`; ``--recompute`` also reruns
+the computation on the parameters it records) and exits 0 only if all of it
+holds.
 
-Exit status: 0 success, 1 a check failed, 2 bad input (one line on stderr
-naming the parameter or file), 3 a solver failed or a verification did not
-pass.
+Every input computes or gets one line: parameters are checked for physical
+sense before anything is solved
+(:func:`replication.parameters.validate_physical`), ``--out`` before
+anything is computed (:func:`replication.files.check_out_dir`), sizes
+against memory and time (:mod:`replication.budget`); a command-line error is
+one line too. Outputs replace the old ones in ``--out`` as one set, or not at
+all (:func:`replication.files.output_set`). SIGINT and SIGTERM end a command
+at any moment, with nothing written and no worker left
+(:mod:`replication.interrupt`). Messages that native libraries write to the
+standard error (the solver Clarabel prints its caught panics there) are
+dropped, so that a failure is the one line of this package.
+
+Exit status
+-----------
+0
+    success
+1
+    a check failed (``check``; ``sweep``: a point not certified)
+2
+    bad input: one line on stderr naming the parameter, option or file
+3
+    a numerical failure: one line naming the stage and what to change
+130, 143
+    interrupted by SIGINT (Ctrl-C) or SIGTERM: one line, nothing written
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import shutil
+import os
+import re
+import signal
 import sys
-import tempfile
 import time
+import warnings
+from contextlib import contextmanager
 from pathlib import Path
 
-__all__ = ["main"]
+from . import interrupt
+from .errors import EXIT_BAD_INPUT, EXIT_CHECK_FAILED, ConfigError, failure_context, report
+
+__all__ = ["main", "CommandLineParser", "OUTPUTS", "RESULTS_MAX_BYTES"]
 
 OUTPUTS = ("results.json", "ledger.csv", "ledger.md", "timings.json") + tuple(f"fig1{c}.{e}" for c in "abc" for e in ("png", "svg"))
+"""The files ``run`` writes, replaced as one set."""
+
+MONTECARLO_OUTPUTS = ("montecarlo.json", "montecarlo.png", "montecarlo.svg")
+"""The files ``montecarlo`` writes."""
+
+RESULTS_MAX_BYTES = 64 << 20
+"""Largest results file ``check`` reads, bytes (64 MiB; ``run`` writes about 100 kB)."""
+
+_STAGE_LINE = re.compile(r"^\[\s*\d+\]\s+(?P<name>.+?)\s+-?[\d.]+ s$")
+
+
+class CommandLineParser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line: a :class:`~replication.errors.ConfigError` naming the option."""
+
+    def error(self, message):
+        """Raise :class:`~replication.errors.ConfigError` (argparse would print its usage block and exit)."""
+        raise ConfigError(f"{message} (see `{self.prog} --help`)")
 
 
 def _dump(obj) -> str:
     return json.dumps(obj, indent=1, sort_keys=True, allow_nan=False) + "\n"
 
 
-def _run(args) -> int:
-    start = time.perf_counter()
-    from .parameters import load_config
+def _parameters(config):
+    """The parameters of ``--config`` (the printed ones if ``None``), checked for physical sense."""
+    from .parameters import load_config, validate_physical
 
-    params = load_config(args.config)
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        from .errors import ConfigError
-
-        raise ConfigError(f"--out: {out} exists and is not a directory")
-    import matplotlib
-
-    matplotlib.use("Agg")  # files only; the figures module leaves the backend to its caller (notebooks)
-    from concurrent.futures import ProcessPoolExecutor
-
-    from . import figures, ledger
-    from .forensics import NOTE_READING, reading_spec
-    from .pipeline import compute, jsonable
-
-    spec = reading_spec(NOTE_READING)
-    with ProcessPoolExecutor(max_workers=1) as pool:  # the second column, on the other core
-        second = pool.submit(_reading_results, spec.parameters(params))
-        results, timings = compute(params, progress=lambda line: print(line, flush=True))
-        reading_results, reading_time = second.result()
-    timings[f"second column: reading {NOTE_READING} (in parallel)"] = reading_time
-    print(f"[{len(timings):2d}] {'reading ' + NOTE_READING + ' (in parallel)':<34s} {reading_time:6.2f} s", flush=True)
-    results = jsonable(results)
-    rows = ledger.add_reading_column(ledger.build_ledger(results), reading_results["ledger"], NOTE_READING)
-    results["ledger"] = rows
-    results["ledger_summary"] = ledger.summary(rows)
-    results["readings"] = {NOTE_READING: {"description": spec.description, "changes": spec.changes, **{k: v for k, v in reading_results.items() if k != "ledger"}}}
-    results["readings"][NOTE_READING]["ledger_summary"] = ledger.summary(rows, "reading_status")
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=".replicate-", dir=out.parent))
-    try:
-        t0 = time.perf_counter()
-        (tmp / "results.json").write_text(_dump(results))
-        (tmp / "ledger.csv").write_text(ledger.to_csv(rows))
-        (tmp / "ledger.md").write_text(ledger.to_markdown(rows))
-        gains = {name: d["K"] for name, d in results["designs"].items()}
-        figures.save(figures.fig1a(params), tmp / "fig1a")
-        f1b, f1c = figures.fig1b_1c(params, gains)
-        figures.save(f1b, tmp / "fig1b")
-        figures.save(f1c, tmp / "fig1c")
-        timings["write outputs and figures"] = time.perf_counter() - t0
-        print(f"[{len(timings):2d}] {'write outputs and figures':<34s} {timings['write outputs and figures']:6.2f} s", flush=True)
-        timings["total (including imports)"] = time.perf_counter() - start
-        (tmp / "timings.json").write_text(_dump({k: round(v, 3) for k, v in timings.items()}))
-        out.mkdir(parents=True, exist_ok=True)
-        for name in OUTPUTS:
-            (tmp / name).replace(out / name)
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
-    s = results["ledger_summary"]
-    counts = ", ".join(f"{g} {v['reproduced']} reproduced / {v['deviates']} deviate" for g, v in sorted(s.items()))
-    print(f"wrote {len(OUTPUTS)} files to {out}/ in {timings['total (including imports)']:.1f} s; ledger: {counts}")
-    problems = ledger.check_ledger(rows)
-    if problems:
-        print(f"warning: {len(problems)} ledger rows do not hold their declared status (run `replicate check`)", file=sys.stderr)
-    return 0
+    return validate_physical(load_config(config))
 
 
-def _forensics(args) -> int:
-    from .errors import ConfigError
+def _advice(params) -> str:
+    """What to change after a numerical failure: the parameters that differ from the Note's."""
+    from .parameters import changes_from_printed
 
-    if args.workers < 1:
-        raise ConfigError(f"--workers: must be at least 1, got {args.workers}")
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise ConfigError(f"--out: {out} exists and is not a directory")
-    import numpy as np
+    changes = changes_from_printed(params)
+    if not changes:
+        return "The Note's own parameters fail here: a bug, please report it"
+    return f"Parameters changed from the Note: {'; '.join(changes)}: move them toward the printed values (input limits: README)"
 
-    from .forensics import REGISTRY, forensics, reading_spec
-    from .pipeline import jsonable
 
-    registry = REGISTRY if args.only is None else tuple(reading_spec(r.strip()) for r in args.only.split(","))
-    start = time.perf_counter()
-    with np.errstate(all="ignore"):
-        study = forensics(progress=lambda line: print(line, flush=True), workers=args.workers, registry=registry)
-    study = jsonable(study)
-    out.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=".forensics-", suffix=".json", dir=out)
-    with open(fd, "w") as fh:
-        fh.write(_dump(study))
-    Path(tmp).replace(out / "forensics.json")
-    print(f"wrote {out / 'forensics.json'} in {time.perf_counter() - start:.1f} s: {study['conclusion']['sentence']}")
-    return 0
+class _Progress:
+    """Prints the stage lines of a computation, names the stage a failure happens in, and checks for a signal."""
+
+    def __init__(self, context: dict, command: str, echo: bool = True):
+        self.context, self.command, self.echo = context, command, echo
+
+    def __call__(self, line: str) -> None:
+        if self.echo:
+            print(line, flush=True)
+        m = _STAGE_LINE.match(line)
+        self.context["stage"] = f"{self.command}, in the stage after '{m['name'] if m else line.strip()}'"
+        interrupt.check()
 
 
 def _reading_results(params) -> tuple[dict, float]:
@@ -133,50 +119,212 @@ def _reading_results(params) -> tuple[dict, float]:
     return keep, time.perf_counter() - start
 
 
+def _compute_results(params, command: str, echo: bool = True) -> tuple[dict, dict]:
+    """Everything ``results.json`` holds, as ``run`` computes it: both ledger columns, the reading, the summaries.
+
+    The second column runs in a worker process, on the other core; an error or
+    a signal terminates it.
+    """
+    from concurrent.futures import ProcessPoolExecutor
+
+    from . import ledger
+    from .forensics import NOTE_READING, reading_spec
+    from .pipeline import compute, jsonable
+
+    spec = reading_spec(NOTE_READING)
+    with failure_context(f"{command}, in its first stage", _advice(params)) as context:
+        with interrupt.deferred():  # the pool's threads and worker block the signals the parent handles
+            pool = ProcessPoolExecutor(max_workers=1, initializer=interrupt.worker_init)
+            second = pool.submit(_reading_results, spec.parameters(params))
+        try:
+            results, timings = compute(params, progress=_Progress(context, command, echo))
+            context["stage"] = f"{command}, the second column (reading {NOTE_READING})"
+            reading_results, reading_time = second.result()
+        except BaseException:
+            interrupt.stop_children()
+            raise
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
+    timings[f"second column: reading {NOTE_READING} (in parallel)"] = reading_time
+    if echo:
+        print(f"[{len(timings):2d}] {'reading ' + NOTE_READING + ' (in parallel)':<34s} {reading_time:6.2f} s", flush=True)
+    results = jsonable(results)
+    rows = ledger.add_reading_column(ledger.build_ledger(results), reading_results["ledger"], NOTE_READING)
+    results["ledger"] = rows
+    results["ledger_summary"] = ledger.summary(rows)
+    results["readings"] = {NOTE_READING: {"description": spec.description, "changes": spec.changes, **{k: v for k, v in reading_results.items() if k != "ledger"}}}
+    results["readings"][NOTE_READING]["ledger_summary"] = ledger.summary(rows, "reading_status")
+    interrupt.check()
+    return results, timings
+
+
+def _run(args) -> int:
+    start = time.perf_counter()
+    from .files import check_out_dir, output_set
+
+    params = _parameters(args.config)
+    out = check_out_dir(args.out)
+    import matplotlib
+
+    matplotlib.use("Agg")  # files only; the figures module leaves the backend to its caller (notebooks)
+    from . import figures, ledger
+
+    results, timings = _compute_results(params, "run")
+    rows = results["ledger"]
+    with failure_context("run, writing the outputs and figures", _advice(params)), output_set(out, OUTPUTS) as tmp:
+        t0 = time.perf_counter()
+        (tmp / "results.json").write_text(_dump(results))
+        (tmp / "ledger.csv").write_text(ledger.to_csv(rows))
+        (tmp / "ledger.md").write_text(ledger.to_markdown(rows))
+        gains = {name: d["K"] for name, d in results["designs"].items()}
+        figures.save(figures.fig1a(params), tmp / "fig1a")
+        f1b, f1c = figures.fig1b_1c(params, gains)
+        figures.save(f1b, tmp / "fig1b")
+        figures.save(f1c, tmp / "fig1c")
+        timings["write outputs and figures"] = time.perf_counter() - t0
+        print(f"[{len(timings):2d}] {'write outputs and figures':<34s} {timings['write outputs and figures']:6.2f} s", flush=True)
+        timings["total (including imports)"] = time.perf_counter() - start
+        (tmp / "timings.json").write_text(_dump({k: round(v, 3) for k, v in timings.items()}))
+    s = results["ledger_summary"]
+    counts = ", ".join(f"{g} {v['reproduced']} reproduced / {v['deviates']} deviate" for g, v in sorted(s.items()))
+    print(f"wrote {len(OUTPUTS)} files to {out}/ in {timings['total (including imports)']:.1f} s; ledger: {counts}")
+    problems = ledger.check_ledger(rows)
+    if problems:
+        print(f"warning: {len(problems)} ledger rows do not hold their declared status (run `replicate check`)", file=sys.stderr)
+    return 0
+
+
+def _forensics(args) -> int:
+    from .budget import check_workers
+    from .files import check_out_dir, output_set
+    from .parameters import default_parameters, validate_physical
+
+    workers = check_workers("--workers", args.workers)
+    out = check_out_dir(args.out)
+    import numpy as np
+
+    from .forensics import REGISTRY, forensics, reading_spec
+    from .pipeline import jsonable
+
+    params = validate_physical(default_parameters())
+    registry = REGISTRY if args.only is None else tuple(reading_spec(r.strip()) for r in args.only.split(","))
+    start = time.perf_counter()
+    with failure_context("forensics", _advice(params)), np.errstate(all="ignore"):
+        study = jsonable(forensics(progress=lambda line: print(line, flush=True), workers=workers, registry=registry))
+    with output_set(out, ("forensics.json",)) as tmp:
+        (tmp / "forensics.json").write_text(_dump(study))
+    print(f"wrote {out / 'forensics.json'} in {time.perf_counter() - start:.1f} s: {study['conclusion']['sentence']}")
+    return 0
+
+
+class _Failed(Exception):
+    """A command reported its own failure (its one line is printed): roll its outputs back, return its status."""
+
+    def __init__(self, status: int):
+        super().__init__(status)
+        self.status = status
+
+
+def _own_outputs(command, args, params, names) -> int:
+    """Run a module's command (``montecarlo``, ``sweep``), which writes its own files, with its outputs as one set."""
+    from .files import check_out_dir, output_set
+
+    out = check_out_dir(args.out)
+    try:
+        with failure_context(args.command, _advice(params)), output_set(out, names, staged=False):
+            status = command(args)
+            if status >= EXIT_BAD_INPUT:
+                raise _Failed(status)
+    except _Failed as failed:
+        return failed.status
+    return status
+
+
+def _montecarlo(args) -> int:
+    from . import montecarlo
+
+    return _own_outputs(montecarlo.main, args, _parameters(args.config), MONTECARLO_OUTPUTS)
+
+
+def _sweep(args) -> int:
+    from . import sweeps
+
+    names = tuple(f"sweep-{args.param}.{e}" for e in ("json", "png", "svg")) if args.param in sweeps.PARAMS else ()
+    return _own_outputs(sweeps.main, args, _parameters(args.config), names)
+
+
+def _load_results(path: Path) -> dict:
+    from .files import read_text
+
+    text = read_text(path, RESULTS_MAX_BYTES, "results file")
+    try:
+        results = json.loads(text)
+    except (ValueError, RecursionError) as exc:
+        raise ConfigError(f"{path}: not valid JSON ({' '.join(str(exc).split())[:120]})") from None
+    if not isinstance(results, dict):
+        raise ConfigError(f"{path}: must be a JSON object (a results file of `replicate run`), got {type(results).__name__}")
+    return results
+
+
+def _recomputed(results: dict, path: Path) -> list:
+    """``check --recompute``: the differences between the file and a rerun on the parameters it records."""
+    from .ledger import RESULTS_RTOL, differences
+    from .parameters import parameters_from_record, validate_physical
+
+    if "parameters" not in results:
+        raise ConfigError(f"{path}: no parameters in the results file, nothing to recompute")
+    try:
+        params = validate_physical(parameters_from_record(results["parameters"]))
+    except ConfigError as exc:
+        raise ConfigError(f"{path}: {exc}") from None
+    fresh, _ = _compute_results(params, "check --recompute")
+    found = [(None, f"recomputed: {d}") for d in differences(fresh, results, "", "recomputed")]
+    print(f"recomputed from the recorded parameters: {'every number agrees' if not found else f'{len(found)} differences'} (within {RESULTS_RTOL:g} relative and the file's 10 digits)")
+    return found
+
+
 def _check(args) -> int:
     from . import ledger
-    from .errors import ConfigError
 
     path = Path(args.results)
+    results = _load_results(path)
     try:
-        results = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise ConfigError(f"{path}: results file not found (run `replicate run` first)") from None
-    except json.JSONDecodeError as exc:
-        raise ConfigError(f"{path}: not valid JSON ({exc})") from None
-    rows = results.get("ledger")
-    if rows is None:
-        raise ConfigError(f"{path}: no ledger in the results file")
-    declared = ledger.load_declared()
+        problems = ledger.verify(results)
+    except ConfigError as exc:
+        raise ConfigError(f"{path}: {exc}") from None
+    if args.recompute:
+        problems += _recomputed(results, path)
+    rows = results["ledger"]
+    failing = {rid for rid, _ in problems if rid is not None}
     width = max(len(r["id"]) for r in rows)
 
     def num(v):
         return f"{v:.6g}" if isinstance(v, float) else str(v)
 
     for r in rows:
-        d = declared.get(r["id"], {})
-        ok = d.get("status") == r["status"] and ("reading" not in r or d.get("reading", {}).get("status") == r["reading_status"])
-        pub = num(r["published"]) if isinstance(r["published"], float) else "(claim)"
-        line = f"{'ok  ' if ok else 'FAIL'} {r['id']:<{width}s}  published {pub:>10s}  as printed {num(r['reproduced']):>12s} {r['status']:<10s}"
+        pub = num(r["published"]) if not isinstance(r["published"], str) else "(claim)"
+        line = f"{'FAIL' if r['id'] in failing else 'ok  '} {r['id']:<{width}s}  published {pub:>10s}  as printed {num(r['reproduced']):>12s} {r['status']:<10s}"
         if "reading" in r:
             line += f"  {r['reading']} {num(r['reading_reproduced']):>12s} {r['reading_status']}"
         print(line)
-    problems = ledger.check_ledger(rows, declared)
-    for p in problems:
-        print(f"FAIL {p}", file=sys.stderr)
-    print(f"{len(rows) - len(problems)} of {len(rows)} rows hold their declared status")
-    return 1 if problems else 0
+    for rid, message in problems:
+        print(f"FAIL {rid + ': ' if rid else ''}{message}", file=sys.stderr)
+    held = sum(r["id"] not in failing for r in rows)
+    general = sum(rid is None for rid, _ in problems)
+    print(f"{held} of {len(rows)} rows verified and hold their declared status" + (f"; {general} problems of no single row" if general else ""))
+    return EXIT_CHECK_FAILED if problems else 0
 
 
-def main(argv=None) -> int:
-    """Entry point of ``python -m replication`` and ``replicate``."""
-    parser = argparse.ArgumentParser(prog="replicate", description="Replication of Stoica & Yaesh (2002), JGCD: wing deployment by Markov-jump control.")
+def build_parser() -> CommandLineParser:
+    """The parser of ``replicate`` (imports the modules whose commands it lists)."""
+    parser = CommandLineParser(prog="replicate", description="Replication of Stoica & Yaesh (2002), JGCD: wing deployment by Markov-jump control.")
     sub = parser.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="compute everything, write results, ledger and figures")
     run.add_argument("--out", default="figures", help="output directory (default: figures)")
     run.add_argument("--config", default=None, help="TOML file overriding the Note's parameters")
-    check = sub.add_parser("check", help="print the ledger; exit 0 only if every row holds its declared status")
+    check = sub.add_parser("check", help="verify a results file; exit 0 only if every row verifies and holds its declared status")
     check.add_argument("--results", default="figures/results.json", help="results file (default: figures/results.json)")
+    check.add_argument("--recompute", action="store_true", help="also rerun the computation on the recorded parameters and compare every number")
     fx = sub.add_parser("forensics", help="run every reading of the Note and the free fit; write forensics.json")
     fx.add_argument("--out", default="figures", help="output directory (default: figures)")
     fx.add_argument("--workers", type=int, default=2, help="processes for the readings (default: 2)")
@@ -185,7 +333,71 @@ def main(argv=None) -> int:
 
     montecarlo.add_parser(sub)
     sweeps.add_parser(sub)
-    args = parser.parse_args(argv)
-    from .errors import report
+    return parser
 
-    return report({"run": _run, "check": _check, "forensics": _forensics, "montecarlo": montecarlo.main, "sweep": sweeps.main}[args.command], args)
+
+COMMANDS = {"run": _run, "check": _check, "forensics": _forensics, "montecarlo": _montecarlo, "sweep": _sweep}
+"""The commands, by name."""
+
+
+def _dispatch(argv) -> int:
+    with interrupt.deferred():  # the threads that importing numpy and the solvers starts block the signals
+        parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # --help
+        return exc.code if isinstance(exc.code, int) else 0
+    return COMMANDS[args.command](args)
+
+
+@contextmanager
+def _native_stderr_dropped():
+    """Send what native code writes to file descriptor 2 to the null device; Python's ``sys.stderr`` keeps the terminal.
+
+    Only when ``sys.stderr`` is file descriptor 2 (the command line); under a
+    capture (tests) nothing changes.
+    """
+    try:
+        own = sys.stderr.fileno() == 2
+    except (AttributeError, OSError, ValueError):
+        own = False
+    if not own:
+        yield
+        return
+    sys.stderr.flush()
+    saved, null = os.dup(2), os.open(os.devnull, os.O_WRONLY)
+    stream = sys.stderr
+    sys.stderr = open(saved, "w", buffering=1, encoding=stream.encoding, errors="backslashreplace", closefd=False)
+    os.dup2(null, 2)
+    try:
+        yield
+    finally:
+        sys.stderr.flush()
+        os.dup2(saved, 2)
+        sys.stderr = stream
+        os.close(saved)
+        os.close(null)
+
+
+def main(argv=None) -> int:
+    """Entry point of ``python -m replication`` and ``replicate``; returns the exit status.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments (default: ``sys.argv[1:]``).
+    """
+    if sys.stdout is sys.__stdout__ and hasattr(sys.stdout, "reconfigure"):
+        sys.stdout.reconfigure(errors="backslashreplace")  # a path that is not valid UTF-8 is printed, not fatal
+    with interrupt.handling():
+        try:
+            with warnings.catch_warnings(), _native_stderr_dropped():
+                warnings.simplefilter("ignore")
+                status = report(_dispatch, argv)
+            interrupt.check()
+            return status
+        except KeyboardInterrupt as exc:
+            signum = getattr(exc, "signum", signal.SIGINT)
+            interrupt.stop_children()
+            print(f"error: interrupted by {signal.Signals(signum).name}; nothing written", file=sys.stderr)
+            return 128 + signum
