@@ -15,7 +15,7 @@ import os
 
 from .errors import ConfigError
 
-__all__ = ["MEMORY_FRACTION", "FALLBACK_MEMORY_BYTES", "TIME_LIMIT_S", "MAX_WORKERS", "memory_limit", "check_size", "check_workers"]
+__all__ = ["MEMORY_FRACTION", "FALLBACK_MEMORY_BYTES", "TIME_LIMIT_S", "MAX_WORKERS", "memory_limit", "check_size", "check_workers", "input_limits"]
 
 MEMORY_FRACTION = 0.5
 """Share of the machine's physical memory a request may need."""
@@ -78,3 +78,34 @@ def check_workers(option: str, value: int) -> int:
     if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= MAX_WORKERS:
         raise ConfigError(f"{option}: must be an integer from 1 to {MAX_WORKERS} (processes), got {value!r}")
     return value
+
+
+def input_limits() -> list[tuple[str, str, str]]:
+    """Every limit the command line holds its input to, as ``(input, limit, why)`` rows (README, book).
+
+    The physical ranges of :data:`replication.parameters.PHYSICAL_RANGES`, the
+    elevon test, the size bounds and the file sizes, from the constants that enforce them.
+    """
+    from . import montecarlo, sweeps
+    from .cli import RESULTS_MAX_BYTES
+    from .parameters import CONFIG_MAX_BYTES, CONTROLLABILITY_RTOL, PHYSICAL_RANGES
+
+    names = {"Table 1 entry": "x", "Zw": "Z_w", "Mq": "M_q", "U0": "U_0", "q_ij": "q_ij"}
+    rows = [(name, r.text(names.get(name, name)), r.meaning) for name, r in PHYSICAL_RANGES.items()]
+    rows += [
+        (
+            "each wing state",
+            f"(A_i + q_ii/2 I, B_i) stabilizable and (A_i, B_i) controllable: sigma_min([A_i - sI, B_i]) > {CONTROLLABILITY_RTOL:g} norm([A_i, B_i])",
+            "the elevon must act in both wing states (Z_de, M_de); LMI (6) needs the shifted pair stabilizable",
+        ),
+        (
+            "montecarlo --paths",
+            f"estimated memory <= {MEMORY_FRACTION:g} of the machine's memory, estimated time <= {TIME_LIMIT_S / 3600:g} h",
+            f"8 paths ({montecarlo.PATH_FLOATS} + switches) bytes; paths x horizon/step x {montecarlo.SECONDS_PER_PATH_STEP:g} s",
+        ),
+        ("sweep --points", f"estimated time <= {TIME_LIMIT_S / 3600:g} h", f"points x {sweeps.SECONDS_PER_POINT:g} s / min(jobs, cores)"),
+        ("forensics --workers, sweep --jobs", f"1 to {MAX_WORKERS}", "worker processes"),
+        ("--config", f"at most {CONFIG_MAX_BYTES >> 20} MiB of UTF-8 TOML", "a byte-order mark is accepted"),
+        ("check --results", f"at most {RESULTS_MAX_BYTES >> 20} MiB of UTF-8 JSON, an object", "a results file of `replicate run`"),
+    ]
+    return rows

@@ -458,7 +458,7 @@ class Range:
 
 
 PHYSICAL_RANGES: dict[str, Range] = {
-    "Table 1 entry": Range(-1e6, 1e6, "its Table 1 unit", "every entry of Table 1, in both wing states"),
+    "Table 1 entry": Range(-1e6, 1e6, "", "every entry of Table 1 (in its unit), in both wing states"),
     "Zw": Range(-1e6, 0.0, "1/s", "heave damping: lift grows with the angle of attack", high_open=True),
     "Mq": Range(-1e6, 0.0, "1/s", "pitch damping", high_open=True),
     "U0": Range(0.0, 1e4, "ft/s", "air speed U_0 = (Z_q + U_0) - Z_q: forward flight", low_open=True),
@@ -487,7 +487,7 @@ registry but one above 1e-6; the exception, the q-entry ``Z_q + U_0 - l_x M_q`` 
 def _check_range(name: str, value: float, key: str | None = None) -> None:
     r = PHYSICAL_RANGES[key or name]
     if not r.holds(value):
-        raise ConfigError(f"{name}: {value:g}{' ' + r.unit if r.unit and key != 'Table 1 entry' else ''} is outside the physical range {r.text(name)} ({r.meaning})")
+        raise ConfigError(f"{name}: {value:g}{' ' + r.unit if r.unit else ''} is outside the physical range {r.text(name)} ({r.meaning})")
 
 
 def uncontrollable_modes(A, B, rtol: float = CONTROLLABILITY_RTOL) -> list[complex]:

@@ -1,6 +1,6 @@
-"""Regenerate the README's ledger summary (between the markers) from ``figures/results.json``.
+"""Regenerate the README's ledger summary (between the markers) from ``figures/results.json``, and its table of input limits.
 
-Run by ``make replicate``; ``tests/test_readme.py`` fails if the README block is stale.
+Run by ``make replicate``; ``tests/test_readme.py`` fails if a README block is stale.
 """
 
 import json
@@ -9,6 +9,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 START, END = "<!-- ledger-summary:start -->", "<!-- ledger-summary:end -->"
+LIMITS_START, LIMITS_END = "<!-- input-limits:start -->", "<!-- input-limits:end -->"
 
 
 def block(results: dict) -> str:
@@ -37,9 +38,21 @@ def block(results: dict) -> str:
     return "\n".join(lines)
 
 
+def limits_block() -> str:
+    """The input limits of the command line (``replication.budget.input_limits``) as a Markdown table."""
+    from replication.budget import input_limits
+
+    rows = ["| " + " | ".join(cell.replace("|", "\\|") for cell in row) + " |" for row in input_limits()]
+    return "\n".join([LIMITS_START, "", "| input | limit | why |", "|---|---|---|", *rows, "", LIMITS_END])
+
+
+def _replace(text: str, start: str, end: str, new: str) -> str:
+    a, b = text.index(start), text.index(end) + len(end)
+    return text[:a] + new + text[b:]
+
+
 def render(readme: str, results: dict) -> str:
-    a, b = readme.index(START), readme.index(END) + len(END)
-    return readme[:a] + block(results) + readme[b:]
+    return _replace(_replace(readme, START, END, block(results)), LIMITS_START, LIMITS_END, limits_block())
 
 
 if __name__ == "__main__":
