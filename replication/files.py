@@ -9,7 +9,7 @@ hold the outputs (a directory, or creatable, and writable); the failure is a
 :class:`~replication.errors.ConfigError` naming ``--out``.
 
 :func:`output_set` writes a command's files: the old files of the set are
-kept (hard links, or copies) in a hidden work directory inside ``--out``
+kept (copies) in a hidden work directory inside ``--out``
 while the command writes; when the block ends normally the new set is in
 place and the old one is dropped; when it ends with an error or an
 interruption (:mod:`replication.interrupt`), the old set is put back, new
@@ -137,13 +137,6 @@ def _make_dirs(path: Path, created: list[Path]) -> None:
         created.append(p)
 
 
-def _keep(source: Path, target: Path) -> None:
-    try:
-        os.link(source, target)
-    except OSError:
-        shutil.copy2(source, target)
-
-
 def _restore(out: Path, names: tuple[str, ...], old: Path, before: set[str]) -> None:
     """Put the kept files back and remove the new ones that had no old version."""
     for name in names:
@@ -181,7 +174,7 @@ def output_set(out, names: Iterable[str], staged: bool = True):
         new.mkdir()
         for name in names:
             if os.path.lexists(out / name):
-                _keep(out / name, old / name)
+                shutil.copy2(out / name, old / name, follow_symlinks=False)  # a copy: a command may write into the old file
         yield new if staged else out
         interrupt.check()
         with interrupt.deferred():
