@@ -47,15 +47,15 @@ def _hours(s: float) -> str:
     return f"{s / 3600:.3g} h"
 
 
-def check_size(option: str, value: int, needed_bytes: float = 0.0, needed_seconds: float = 0.0) -> None:
+def check_size(option: str, value, needed_bytes: float = 0.0, needed_seconds: float = 0.0) -> None:
     """Refuse ``option value`` if its estimated memory or time exceeds the bounds.
 
     Parameters
     ----------
     option : str
         The option, e.g. ``"--paths"``.
-    value : int
-        Its value (for the message).
+    value : int or str
+        Its value, or what was asked for in words (for the message).
     needed_bytes, needed_seconds : float
         The estimates (``inf`` for an estimate that overflows).
 

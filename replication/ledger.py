@@ -529,7 +529,7 @@ def validate_rows(rows) -> None:
         if not isinstance(r, dict):
             raise ConfigError(f"{where}: must be a table, got {_short(r, 40)}")
         if isinstance(r.get("id"), str):
-            where += f" ({_short(r['id'], 60)})"
+            where += f" ({r['id'][:60]})"
         missing = [f for f in expected if f not in r]
         if missing:
             raise ConfigError(f"{where}: missing {', '.join(missing)}")

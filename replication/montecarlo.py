@@ -1878,7 +1878,8 @@ def _main(args) -> int:
         raise ConfigError(f"--out: {out} exists and is not a directory")
     horizon, step = _positive(getattr(args, "horizon", DEFAULT_HORIZON), "horizon"), _positive(getattr(args, "step", DEFAULT_STEP), "step")
     if isinstance(args.paths, int) and args.paths >= 1:
-        check_size("--paths", args.paths, estimated_bytes(args.paths, horizon, step, params.Q_matrix), estimated_seconds(args.paths, horizon, step))
+        asked = f"{args.paths} paths of {horizon / step:.4g} steps (--horizon / --step)"
+        check_size("--paths", asked, estimated_bytes(args.paths, horizon, step, params.Q_matrix), estimated_seconds(args.paths, horizon, step))
     bar = None if getattr(args, "quiet", False) else ProgressBar()
     start = time.perf_counter()
     result = montecarlo(params, paths=args.paths, seed=args.seed, horizon=getattr(args, "horizon", DEFAULT_HORIZON), step=getattr(args, "step", DEFAULT_STEP), progress=bar)
