@@ -1,10 +1,13 @@
 """The command line: outputs, determinism, and one clear error for bad input."""
 
 import json
+import os
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
+from cli_helpers import forge_second_column, in_process, one_line, unwritable_dir
 
 OUTPUTS = {"results.json", "ledger.csv", "ledger.md", "timings.json"} | {f"fig1{c}.{e}" for c in "abc" for e in ("png", "svg")}
 
@@ -70,6 +73,11 @@ def test_check_fails_on_a_tampered_result(two_runs, tmp_path):
         ("[folded]\nZx = 1.0\n", "folded.Zx:"),
         ("beta = = 2\n", "TOML syntax error"),
         ("[reading]\ncommand_sign = 'up'\n", "reading.command_sign:"),
+        # measured tracebacks and the 1.7 kB message that named an LMI, not the parameter
+        ("tau = 1e6\n", "tau: 1e+06 s is outside"),
+        ("[folded]\nZde = 0.0\nMde = 0.0\n", "folded.Zde, folded.Mde: the augmented plant of the wing state folded is not controllable"),
+        ("lx = 1e300\n", "lx: 1e+300 ft is outside"),
+        ("beta = 1e-8\n", "beta: 1e-08 is outside"),
     ],
 )
 def test_bad_config_one_line_exit_2_nothing_written(tmp_path, config, name):
@@ -93,3 +101,142 @@ def test_missing_config_file(tmp_path):
 def test_missing_results_file(tmp_path):
     r = run("check", "--results", str(tmp_path / "none.json"))
     assert r.returncode == 2 and "none.json" in r.stderr
+
+
+@pytest.mark.parametrize(
+    "config, name",
+    [
+        (b"[folded]\nZde = 0.0\nMde = 0.0\nMw = 0.05\n", "folded.Zde, folded.Mde: the pair (A + q_ii/2 I, B) of the wing state folded is not stabilizable"),
+        (b"[open]\nZde = 0.0\nMde = 0.0\n", "open.Zde, open.Mde:"),
+        (b"[open]\nZw = 0.5\n", "open.Zw:"),
+        (b"[folded]\nMq = 1.0\n", "folded.Mq:"),
+        (b"[open]\nZqU0 = 1.0\n", "open.ZqU0 - open.Zq:"),
+        (b"rho = -100\n", "rho:"),
+        (b"tau = 1e-5\n", "tau:"),
+        (b"Q = [[-2000.0, 2000.0], [0.01, -0.01]]\n", "Q.12:"),
+        (b"beta = 1" + b"0" * 400 + b"\n", "beta: must be a finite number"),
+        (b"tau = inf\n", "tau: must be a finite number"),
+        (b"[folded]\nZw = nan\n", "folded.Zw: must be a finite number"),
+        (b"\xef\xbb\xbftau = -1.0\n", "tau:"),  # a byte-order mark is accepted
+        (b"\xff\xfetau = 1\n", "not UTF-8"),
+        (b"a = [" * 5000 + b"\n", "bad.toml"),
+    ],
+)
+def test_more_bad_configs_in_process(tmp_path, config, name, no_computation):
+    cfg = tmp_path / "bad.toml"
+    cfg.write_bytes(config)
+    status, out, err = in_process("run", "--out", tmp_path / "out", "--config", cfg)
+    assert status == 2
+    one_line(err, name)
+    assert out == "" and [p.name for p in tmp_path.iterdir()] == ["bad.toml"]
+
+
+@pytest.fixture
+def no_computation(monkeypatch):
+    """Every computation of the commands fails the test: what is checked must be checked before."""
+
+    def forbidden(*args, **kwargs):
+        raise AssertionError("computed")
+
+    from replication import forensics, montecarlo, pipeline, sweeps
+
+    for module, name in ((pipeline, "compute"), (montecarlo, "montecarlo"), (sweeps, "sweep"), (forensics, "forensics")):
+        monkeypatch.setattr(module, name, forbidden)
+
+
+def _out_cases(tmp_path):
+    (tmp_path / "file").write_text("x")
+    os.symlink(tmp_path / "nowhere", tmp_path / "dangling")
+    cases = [(tmp_path / "file", "exists and is not a directory"), (tmp_path / "file" / "sub", "is not a directory, so"), ("", "must not be empty"), (tmp_path / "dangling", "broken symbolic link")]
+    locked = unwritable_dir(tmp_path)
+    if locked is not None:
+        cases.append((locked / "out", "cannot write into"))
+    return cases
+
+
+@pytest.mark.parametrize("command", [["run"], ["forensics"], ["montecarlo", "--quiet"], ["sweep", "--backend", "sequential"]])
+def test_out_is_checked_before_anything_is_computed(tmp_path, command, no_computation):
+    for out, what in _out_cases(tmp_path):
+        before = sorted(p.name for p in tmp_path.iterdir())
+        status, stdout, err = in_process(*command, "--out", out)
+        assert status == 2, (out, err)
+        one_line(err, "--out", what)
+        assert stdout == "" and sorted(p.name for p in tmp_path.iterdir()) == before
+
+
+@pytest.mark.parametrize(
+    "argv, names",
+    [
+        (["montecarlo", "--paths", "1000000000"], ["--paths: 1000000000 paths", "GiB of memory, above the bound"]),
+        (["montecarlo", "--horizon", "1e300", "--step", "1e-300"], ["--paths:", "inf steps"]),
+        (["sweep", "--points", "100000000"], ["--points: 100000000 would take about", "24 h"]),
+        (["sweep", "--jobs", "100000"], ["--jobs: must be an integer from 1 to 64"]),
+        (["forensics", "--workers", "100000"], ["--workers: must be an integer from 1 to 64"]),
+        (["forensics", "--only", "as_printed,nope"], ["reading: no registered reading 'nope'"]),
+    ],
+)
+def test_sizes_are_bounded_before_computing(tmp_path, argv, names, no_computation):
+    status, out, err = in_process(*argv, "--out", tmp_path / "out")
+    assert status == 2
+    one_line(err, *names)
+    assert not (tmp_path / "out").exists()
+
+
+def _console_script():
+    script = Path(sys.executable).with_name("replicate")
+    return [str(script)] if script.exists() else [sys.executable, "-m", "replication"]
+
+
+@pytest.mark.parametrize(
+    "argv, name",
+    [
+        (["montecarlo", "--paths", "abc"], "argument --paths: invalid int value: 'abc'"),
+        (["run", "--frobnicate"], "unrecognized arguments: --frobnicate"),
+        ([], "the following arguments are required: command"),
+        (["frobnicate"], "invalid choice: 'frobnicate'"),
+        (["sweep", "--points"], "argument --points: expected one argument"),
+    ],
+)
+def test_command_line_errors_are_one_line(tmp_path, argv, name):
+    r = subprocess.run([*_console_script(), *argv], capture_output=True, text=True, cwd=tmp_path, timeout=120)
+    assert r.returncode == 2
+    one_line(r.stderr, name)
+    assert "usage:" not in r.stderr and not list(tmp_path.iterdir())
+
+
+def test_a_numerical_failure_is_one_line_naming_the_stage_and_the_parameter(tmp_path, monkeypatch):
+    """Measured: a 1.7 kB one-line message that named an LMI, not the stage or the parameter to change."""
+    from replication import pipeline
+    from replication.errors import SolverFailure
+
+    attempt = "CLARABEL{'static_regularization_constant': 1e-07}: SolverError (Solver 'CLARABEL' failed. Try another solver.)"
+    message = "RC LMI at gamma = 8.76507 (margin 1e-08): no solver returned optimal (" + "; ".join([attempt] * 15) + ")"
+
+    def failing(params, progress=print, **kwargs):
+        if progress:
+            progress("[ 1] plant and augmentation (II.B-C)      0.01 s")
+        raise SolverFailure(message)
+
+    monkeypatch.setattr(pipeline, "compute", failing)
+    cfg = tmp_path / "c.toml"
+    cfg.write_text("beta = 10\n")
+    status, out, err = in_process("run", "--config", cfg, "--out", tmp_path / "out")
+    assert status == 3 and len(message) > 1500
+    line = one_line(err, "run, in the stage after 'plant and augmentation (II.B-C)'", "RC LMI at gamma = 8.76507: no solver returned optimal", "beta = 10.0 (printed 20.0)")
+    assert len(line) < 400
+    assert not (tmp_path / "out").exists()
+
+
+def test_check_recompute_finds_what_only_a_rerun_can(two_runs, tmp_path):
+    """The honest numbers of a fresh run all agree with a rerun; a forgery consistent through the file does not."""
+    a, _, _ = two_runs
+    results = json.loads((a / "results.json").read_text())
+    forge_second_column(results)
+    path = tmp_path / "results.json"
+    path.write_text(json.dumps(results))
+    status, out, err = in_process("check", "--recompute", "--results", path)
+    assert status == 1 and "Traceback" not in err
+    differing = sorted(line.split("recomputed: ")[1].split(": ")[0] for line in err.splitlines() if "recomputed: " in line)
+    row = next(k for k, r in enumerate(results["ledger"]) if r["id"] == "gamma_opt.RC")
+    check = next(k for k, c in enumerate(results["readings"]["ca_q_Zq"]["verification"]) if c["quantity"] == "designs.RC.gamma_opt")
+    assert differing == sorted([f"ledger[{row}].reading_rel_error", f"ledger[{row}].reading_reproduced", "readings.ca_q_Zq.designs.RC.gamma_opt", f"readings.ca_q_Zq.verification[{check}].value"])

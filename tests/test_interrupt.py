@@ -1,0 +1,214 @@
+"""Interruption is an interruption: SIGINT/SIGTERM end a command with 130/143, one line, nothing written, no worker left."""
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import threading
+import time
+
+import psutil
+import pytest
+from cli_helpers import in_process, one_line, snapshot
+
+from replication import cli, files, interrupt
+
+
+def _old_outputs(out):
+    out.mkdir()
+    (out / "results.json").write_text("the old results\n")
+    (out / "fig1a.png").write_bytes(b"old figure")
+    (out / "notes.txt").write_text("not ours\n")
+    return snapshot(out)
+
+
+def _descendants(proc: psutil.Process) -> set:
+    try:
+        return {c.pid for c in proc.children(recursive=True)}
+    except psutil.NoSuchProcess:
+        return set()
+
+
+def _interrupt_run(tmp_path, sig, early: bool):
+    """Start a real ``run``, send ``sig`` (0.3 s after the start, or once the worker computes), check the promise."""
+    out = tmp_path / "out"
+    before = _old_outputs(out)
+    p = subprocess.Popen([sys.executable, "-m", "replication", "run", "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc, seen = psutil.Process(p.pid), set()
+    if early:
+        time.sleep(0.3)
+    else:
+        for line in p.stdout:  # the stage lines: the worker of the second column started with the computation
+            if line.startswith("[ 2]"):
+                break
+        deadline = time.monotonic() + 60
+        while not seen and time.monotonic() < deadline:
+            seen |= _descendants(proc)
+            time.sleep(0.05)
+        assert seen, "the worker of the second column never started"
+        time.sleep(0.5)
+    seen |= _descendants(proc)
+    p.send_signal(sig)
+    _, err = p.communicate(timeout=300)
+    assert p.returncode == 128 + sig
+    one_line(err, f"interrupted by {signal.Signals(sig).name}", "nothing written")
+    assert snapshot(out) == before
+    _, alive = psutil.wait_procs([psutil.Process(pid) for pid in seen if psutil.pid_exists(pid)], timeout=10)
+    assert not alive, alive
+
+
+@pytest.mark.slow
+def test_sigint_during_the_computation(tmp_path):
+    _interrupt_run(tmp_path, signal.SIGINT, early=False)
+
+
+@pytest.mark.slow
+def test_sigint_very_early(tmp_path):
+    _interrupt_run(tmp_path, signal.SIGINT, early=True)
+
+
+@pytest.mark.slow
+def test_sigterm_during_the_computation(tmp_path):
+    _interrupt_run(tmp_path, signal.SIGTERM, early=False)
+
+
+SCS_SCRIPT = textwrap.dedent(
+    """
+    import sys
+    from replication import interrupt
+    with interrupt.deferred():  # as the command line imports
+        import cvxpy as cp
+        import numpy as np
+        from replication import sdp
+    sdp._SOLVER_OPTIONS["SCS"] = ({"eps_abs": 1e-14, "eps_rel": 1e-14, "max_iters": 8000},)  # a solve of a few seconds
+    n = 40
+    X = cp.Variable((n, n), symmetric=True)
+    C = np.random.default_rng(0).standard_normal((n, n))
+    problem = cp.Problem(cp.Minimize(cp.trace((C + C.T) @ X)), [X >> 0, cp.trace(X) == 1])
+    with interrupt.handling():
+        print("solving", flush=True)
+        try:
+            sdp.solve(problem, "test LMI", solvers=("SCS",))
+        except interrupt.Interrupted as exc:
+            print("interrupted", exc.signum, flush=True)
+            sys.exit(exc.exit_status)
+        except Exception as exc:
+            print("failed", type(exc).__name__, flush=True)
+            sys.exit(1)
+        print("returned", flush=True)
+    """
+)
+
+
+def test_scs_cannot_turn_ctrl_c_into_a_retried_result():
+    """Measured before: SCS takes SIGINT ("Failure:interrupted"), cvxpy reports a solver error, sdp.solve retries, the run goes on."""
+    p = subprocess.Popen([sys.executable, "-c", SCS_SCRIPT], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert p.stdout.readline().strip() == "solving"
+    time.sleep(0.3)
+    p.send_signal(signal.SIGINT)
+    out, _ = p.communicate(timeout=120)
+    assert p.returncode == 130, out
+    assert out.strip() == f"interrupted {signal.SIGINT.value}" and "Failure:interrupted" not in out
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self/task"), reason="needs Linux /proc")
+def test_the_threads_imports_start_block_the_signals():
+    """A process-directed signal goes to a thread that does not block it: none but the main thread may take SIGINT or SIGTERM."""
+    script = textwrap.dedent(
+        """
+        import os, signal
+        from replication import cli, interrupt
+        with interrupt.deferred():
+            cli.build_parser()
+        import numpy, scipy.linalg, cvxpy
+        me = os.getpid()
+        for t in os.listdir("/proc/self/task"):
+            line = next(l for l in open(f"/proc/self/task/{t}/status") if l.startswith("SigBlk"))
+            mask = int(line.split()[1], 16)
+            print(int(t) == me, all(mask >> (s - 1) & 1 for s in (signal.SIGINT, signal.SIGTERM)))
+        """
+    )
+    env = {k: v for k, v in os.environ.items() if k not in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS")}  # as the console script runs
+    lines = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, env=env, check=True).stdout.split("\n")
+    threads = [line.split() for line in lines if line]
+    assert ["True", "False"] in threads
+    assert all(blocked == "True" for main, blocked in threads if main == "False")
+
+
+def _kill_main():
+    signal.pthread_kill(threading.main_thread().ident, signal.SIGINT)
+
+
+def test_output_set_replaces_as_one_set(tmp_path):
+    out = tmp_path / "out"
+    _old_outputs(out)
+    with files.output_set(out, ("results.json", "fig1a.png")) as new:
+        (new / "results.json").write_text("new")
+        (new / "fig1a.png").write_text("new figure")
+    assert sorted(p.name for p in out.iterdir()) == ["fig1a.png", "notes.txt", "results.json"]
+    assert (out / "results.json").read_text() == "new" and (out / "notes.txt").read_text() == "not ours\n"
+
+
+@pytest.mark.parametrize("staged", [True, False])
+def test_output_set_is_not_touched_by_an_error(tmp_path, staged):
+    out = tmp_path / "out"
+    before = _old_outputs(out)
+    with pytest.raises(RuntimeError), files.output_set(out, ("results.json", "fig1a.png", "new.svg"), staged=staged) as target:
+        (target / "results.json").write_text("half written")
+        (target / "new.svg").write_text("new")
+        raise RuntimeError("the figures failed")
+    assert snapshot(out) == before
+    with pytest.raises(FileNotFoundError), files.output_set(tmp_path / "a" / "b", ("x.json",)):
+        pass  # the block wrote nothing: the set is incomplete
+    assert not (tmp_path / "a").exists()
+
+
+def test_output_set_rolls_back_on_a_signal_inside(tmp_path):
+    out = tmp_path / "out"
+    before = _old_outputs(out)
+    with interrupt.handling():
+        with pytest.raises(interrupt.Interrupted), files.output_set(out, ("results.json",)) as new:
+            (new / "results.json").write_text("new")
+            _kill_main()
+            time.sleep(1)  # the handler raises here
+    assert snapshot(out) == before
+
+
+def test_output_set_rolls_back_on_a_signal_during_the_switch(tmp_path, monkeypatch):
+    """A signal that arrives while the files are moved in (signals held) undoes the switch."""
+    out = tmp_path / "out"
+    before = _old_outputs(out)
+    moves = []
+    real = os.replace
+
+    def replace(src, dst):
+        real(src, dst)
+        moves.append(dst)
+        if len(moves) == 1:
+            _kill_main()
+
+    monkeypatch.setattr(files.os, "replace", replace)
+    with interrupt.handling():
+        with pytest.raises(interrupt.Interrupted), files.output_set(out, ("results.json", "fig1a.png")) as new:
+            (new / "results.json").write_text("new")
+            (new / "fig1a.png").write_text("new figure")
+    assert len(moves) > 2  # moved in, then back
+    assert snapshot(out) == before
+
+
+def test_a_swallowed_interrupt_never_exits_0(monkeypatch):
+    """A library that catches KeyboardInterrupt and carries on does not make an interrupted command succeed."""
+
+    def swallowing(args):
+        try:
+            _kill_main()
+            time.sleep(1)
+        except KeyboardInterrupt:
+            pass
+        return 0
+
+    monkeypatch.setitem(cli.COMMANDS, "check", swallowing)
+    status, _, err = in_process("check")
+    assert status == 130
+    one_line(err, "interrupted by SIGINT")
