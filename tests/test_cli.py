@@ -2,6 +2,7 @@
 
 import json
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -240,3 +241,16 @@ def test_check_recompute_finds_what_only_a_rerun_can(two_runs, tmp_path):
     row = next(k for k, r in enumerate(results["ledger"]) if r["id"] == "gamma_opt.RC")
     check = next(k for k, c in enumerate(results["readings"]["ca_q_Zq"]["verification"]) if c["quantity"] == "designs.RC.gamma_opt")
     assert differing == sorted([f"ledger[{row}].reading_rel_error", f"ledger[{row}].reading_reproduced", "readings.ca_q_Zq.designs.RC.gamma_opt", f"readings.ca_q_Zq.verification[{check}].value"])
+
+
+@pytest.mark.slow
+def test_a_config_run_verifies_and_is_held_to_the_notes_statuses(tmp_path):
+    """A --config run writes a file check verifies row by row; only the Note's declared references may then fail."""
+    cfg = tmp_path / "sign.toml"
+    cfg.write_text('[reading]\ncommand_sign = "plus_1g"\n')
+    r = run("run", "--config", str(cfg), "--out", str(tmp_path / "out"))
+    assert r.returncode == 0, r.stderr
+    c = run("check", "--results", str(tmp_path / "out" / "results.json"))
+    assert c.returncode == 1 and c.stderr
+    for line in c.stderr.splitlines():
+        assert re.match(r"^FAIL [\w.]+: (\(reading \w+\) )?reproduced \S+ left its reference", line), line
