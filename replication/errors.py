@@ -7,7 +7,7 @@ import re
 from contextlib import contextmanager
 from contextvars import ContextVar
 
-__all__ = ["ConfigError", "SolverFailure", "VerificationError", "InfeasibleError", "report", "failure_context", "brief", "EXIT_CHECK_FAILED", "EXIT_BAD_INPUT", "EXIT_NUMERICAL"]
+__all__ = ["ConfigError", "SolverFailure", "VerificationError", "InfeasibleError", "report", "failure_context", "brief", "shown", "EXIT_CHECK_FAILED", "EXIT_BAD_INPUT", "EXIT_NUMERICAL"]
 
 EXIT_CHECK_FAILED = 1
 """Exit status of a check that did not hold."""
@@ -66,6 +66,12 @@ def failure_context(stage: str, advice: str = ""):
         raise
     finally:
         _CONTEXT.reset(token)
+
+
+def shown(value, limit: int = 80) -> str:
+    """``repr(value)`` cut to ``limit`` characters: a message stays short whatever the input holds."""
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def _detail(inside: str) -> bool:

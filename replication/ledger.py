@@ -27,6 +27,7 @@ from importlib import resources
 import numpy as np
 
 from . import published
+from .errors import shown
 from .parameters import MODES
 
 __all__ = [
@@ -429,11 +430,6 @@ def _is_number(v) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool)
 
 
-def _short(v, limit: int = 80) -> str:
-    text = repr(v)
-    return text if len(text) <= limit else text[: limit - 3] + "..."
-
-
 def agree(a: float, b: float, rtol: float = RESULTS_RTOL) -> bool:
     """Two numbers of a results file agree: within ``rtol`` relative, plus one unit of the last kept digit.
 
@@ -464,9 +460,9 @@ def _diff(e, a, path: str, what: str, rtol: float, out: list) -> None:
         for k in sorted(set(e) | set(a), key=str):
             p = f"{path}.{k}" if path else str(k)
             if k not in a:
-                out.append(f"{p}: missing in the file, {_short(e[k])} {what}")
+                out.append(f"{p}: missing in the file, {shown(e[k])} {what}")
             elif k not in e:
-                out.append(f"{p}: {_short(a[k])} in the file, absent {what}")
+                out.append(f"{p}: {shown(a[k])} in the file, absent {what}")
             else:
                 _diff(e[k], a[k], p, what, rtol, out)
     elif isinstance(e, list) and isinstance(a, list) and len(e) == len(a):
@@ -476,7 +472,7 @@ def _diff(e, a, path: str, what: str, rtol: float, out: list) -> None:
         if not agree(e, a, rtol):
             out.append(f"{path}: {a!r} in the file, {e!r} {what}")
     elif type(e) is not type(a) or e != a:
-        out.append(f"{path}: {_short(a)} in the file, {_short(e)} {what}")
+        out.append(f"{path}: {shown(a)} in the file, {shown(e)} {what}")
 
 
 _KINDS = {
@@ -520,30 +516,30 @@ def validate_rows(rows) -> None:
     from .errors import ConfigError
 
     if not isinstance(rows, list) or not rows:
-        raise ConfigError(f"ledger: must be a non-empty list of rows, got {_short(rows, 40)}")
+        raise ConfigError(f"ledger: must be a non-empty list of rows, got {shown(rows, 40)}")
     second = isinstance(rows[0], dict) and "reading" in rows[0]
     expected = FIELDS + (READING_FIELDS if second else ())
     seen: set = set()
     for k, r in enumerate(rows):
         where = f"ledger row {k}"
         if not isinstance(r, dict):
-            raise ConfigError(f"{where}: must be a table, got {_short(r, 40)}")
+            raise ConfigError(f"{where}: must be a table, got {shown(r, 40)}")
         if isinstance(r.get("id"), str):
             where += f" ({r['id'][:60]})"
         missing = [f for f in expected if f not in r]
         if missing:
             raise ConfigError(f"{where}: missing {', '.join(missing)}")
-        extra = [_short(f, 40) for f in r if f not in expected]
+        extra = [shown(f, 40) for f in r if f not in expected]
         if extra:
             raise ConfigError(f"{where}: unknown field {', '.join(extra)}")
         for f in expected:
             if not _kind_holds(_KINDS[f], r[f]):
-                raise ConfigError(f"{where}: {f} must be {_KINDS[f]}, got {_short(r[f], 60)}")
+                raise ConfigError(f"{where}: {f} must be {_KINDS[f]}, got {shown(r[f], 60)}")
         if r["id"] in seen:
             raise ConfigError(f"{where}: a second row with this id")
         seen.add(r["id"])
         if second and r["reading"] != rows[0]["reading"]:
-            raise ConfigError(f"{where}: reading {_short(r['reading'], 40)}, but row 0 has {_short(rows[0]['reading'], 40)}")
+            raise ConfigError(f"{where}: reading {shown(r['reading'], 40)}, but row 0 has {shown(rows[0]['reading'], 40)}")
 
 
 def _printed_for(rid: str):
@@ -569,7 +565,7 @@ def _column_problems(rid: str, label: str, pub, tol: float, rep: float, rel, sta
     out = []
     if group(rid) == "claims":
         if rel != "":
-            out.append(f"rel_error{label} {_short(rel)} on a claim row, which has none")
+            out.append(f"rel_error{label} {shown(rel)} on a claim row, which has none")
         expected, why = ("reproduced" if claim_holds(rid, rep) else "deviates"), f"the measured {rep:.6g} against the threshold {tol:g}"
     elif not _is_number(rel):
         return [f"rel_error{label} is empty on a row with a printed number"]
@@ -583,7 +579,7 @@ def _column_problems(rid: str, label: str, pub, tol: float, rep: float, rel, sta
     if status == "deviates" and not reason:
         out.append(f"reason{label}: empty, but a deviating row gives its reason")
     if status == "reproduced" and reason:
-        out.append(f"reason{label}: a reproduced row carries none, got {_short(reason, 40)}")
+        out.append(f"reason{label}: a reproduced row carries none, got {shown(reason, 40)}")
     return out
 
 
@@ -595,7 +591,7 @@ def _row_problems(r: dict) -> list[str]:
     pub, tol = printed
     out = []
     if not _same(r["published"], pub):
-        out.append(f"published {_short(r['published'])}, but the Note prints {_short(pub)}")
+        out.append(f"published {shown(r['published'])}, but the Note prints {shown(pub)}")
     if not _same(r["tolerance"], tol):
         out.append(f"tolerance {r['tolerance']!r}, but the package's is {tol!r}")
     out += _column_problems(r["id"], "", pub, tol, r["reproduced"], r["rel_error"], r["status"], r["reason"])
@@ -626,7 +622,7 @@ def _rebuilt(results: dict) -> list[dict]:
     except ConfigError:
         raise
     except (KeyError, IndexError, TypeError, ValueError, AttributeError, ArithmeticError) as exc:
-        raise ConfigError(f"the results the ledger is built from are incomplete or malformed ({type(exc).__name__}: {_short(str(exc), 100)})") from None
+        raise ConfigError(f"the results the ledger is built from are incomplete or malformed ({type(exc).__name__}: {shown(str(exc), 100)})") from None
     return rebuilt
 
 

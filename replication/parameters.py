@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from . import published
-from .errors import ConfigError
+from .errors import ConfigError, shown
 from .markov import validate_rate_matrix
 
 __all__ = [
@@ -47,15 +47,9 @@ MODES = ("folded", "open")
 """The two wing states, in the Note's order: mode 1 = folded, mode 2 = open."""
 
 
-def _shown(value, limit: int = 60) -> str:
-    """``repr(value)``, cut to ``limit`` characters (messages stay short whatever the input)."""
-    text = repr(value)
-    return text if len(text) <= limit else text[: limit - 3] + "..."
-
-
 def _number(value, name: str, source: str | None = None) -> float:
     """``value`` as a finite float; otherwise a :class:`ConfigError` naming ``name`` (and ``source``)."""
-    message = f"{name}: must be a finite number, got {_shown(value)}" + (f" ({source})" if source else "")
+    message = f"{name}: must be a finite number, got {shown(value, 60)}" + (f" ({source})" if source else "")
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise ConfigError(message)
     try:
@@ -192,7 +186,7 @@ class Reading:
         for name, choices in READING_CHOICES.items():
             value = getattr(self, name)
             if value not in choices:
-                raise ConfigError(f"reading.{name}: {_shown(value)} is not one of {', '.join(map(repr, choices))}")
+                raise ConfigError(f"reading.{name}: {shown(value, 60)} is not one of {', '.join(map(repr, choices))}")
 
     def changes(self) -> dict[str, str]:
         """The fields that differ from the as-printed reading."""

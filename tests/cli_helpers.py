@@ -19,6 +19,12 @@ def replicate(*args, cwd=None, timeout=600) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "replication", *map(str, args)], capture_output=True, text=True, cwd=cwd, timeout=timeout)
 
 
+def console_script() -> list[str]:
+    """The installed console script ``replicate`` (``python -m replication`` where it is not installed)."""
+    script = Path(sys.executable).with_name("replicate")
+    return [str(script)] if script.exists() else [sys.executable, "-m", "replication"]
+
+
 def in_process(*args) -> tuple[int, str, str]:
     """``replication.cli.main(args)`` in this process: ``(status, stdout, stderr)``."""
     from replication import cli

@@ -5,10 +5,9 @@ import os
 import re
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
-from cli_helpers import forge_second_column, in_process, one_line, unwritable_dir
+from cli_helpers import console_script, forge_second_column, in_process, one_line, unwritable_dir
 
 OUTPUTS = {"results.json", "ledger.csv", "ledger.md", "timings.json"} | {f"fig1{c}.{e}" for c in "abc" for e in ("png", "svg")}
 
@@ -183,11 +182,6 @@ def test_sizes_are_bounded_before_computing(tmp_path, argv, names, no_computatio
     assert not (tmp_path / "out").exists()
 
 
-def _console_script():
-    script = Path(sys.executable).with_name("replicate")
-    return [str(script)] if script.exists() else [sys.executable, "-m", "replication"]
-
-
 @pytest.mark.parametrize(
     "argv, name",
     [
@@ -199,7 +193,7 @@ def _console_script():
     ],
 )
 def test_command_line_errors_are_one_line(tmp_path, argv, name):
-    r = subprocess.run([*_console_script(), *argv], capture_output=True, text=True, cwd=tmp_path, timeout=120)
+    r = subprocess.run([*console_script(), *argv], capture_output=True, text=True, cwd=tmp_path, timeout=120)
     assert r.returncode == 2
     one_line(r.stderr, name)
     assert "usage:" not in r.stderr and not list(tmp_path.iterdir())

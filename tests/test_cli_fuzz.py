@@ -18,12 +18,11 @@ import copy
 import json
 import re
 import subprocess
-import sys
 import tempfile
 from pathlib import Path
 
 import pytest
-from cli_helpers import COMMITTED_RESULTS, ROOT, in_process, one_line, snapshot
+from cli_helpers import COMMITTED_RESULTS, ROOT, console_script, in_process, one_line, snapshot
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
@@ -265,11 +264,6 @@ def test_generated_command_lines(canned, honest, argv):
 # the real console script, with the computation out of reach
 
 
-def _console_script():
-    script = Path(sys.executable).with_name("replicate")
-    return [str(script)] if script.exists() else [sys.executable, "-m", "replication"]
-
-
 @settings(FUZZ, max_examples=4)
 @given(config=configs, encoding=encodings, argv=command_lines())
 def test_the_console_script_keeps_the_promise(honest, config, encoding, argv):
@@ -280,7 +274,7 @@ def test_the_console_script_keeps_the_promise(honest, config, encoding, argv):
         out_of_reach = [a for a in argv if a not in ("out", "dir/new/deeper", "--recompute")] + ["--out", "file/below"]  # check --recompute would compute
         for args in (["run", "--config", "config.toml", "--out", "file/below"], out_of_reach):
             before = snapshot(directory)
-            r = subprocess.run([*_console_script(), *args], capture_output=True, text=True, cwd=directory, timeout=300)
+            r = subprocess.run([*console_script(), *args], capture_output=True, text=True, cwd=directory, timeout=300)
             assert r.returncode in {0, 1, 2}, (args, r.stderr)
             if r.returncode == 2:
                 one_line(r.stderr)
