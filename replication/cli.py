@@ -36,6 +36,7 @@ Exit status
 from __future__ import annotations
 
 import argparse
+import io
 import json
 import os
 import re
@@ -47,7 +48,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from . import interrupt
-from .errors import EXIT_BAD_INPUT, EXIT_CHECK_FAILED, ConfigError, failure_context, report
+from .errors import EXIT_BAD_INPUT, EXIT_CHECK_FAILED, ConfigError, failure_context, print_error, report
 
 __all__ = ["main", "CommandLineParser", "OUTPUTS", "RESULTS_MAX_BYTES"]
 
@@ -350,6 +351,18 @@ def _dispatch(argv) -> int:
     return COMMANDS[args.command](args)
 
 
+class _Stderr(io.TextIOWrapper):
+    """The command line's stderr: knows whether the last write ended a line (:func:`replication.errors.print_error`)."""
+
+    at_line_start = True
+
+    def write(self, text):
+        n = super().write(text)
+        if text:
+            self.at_line_start = text.endswith("\n")
+        return n
+
+
 @contextmanager
 def _native_stderr_dropped():
     """Send what native code writes to file descriptor 2 to the null device; Python's ``sys.stderr`` keeps the terminal.
@@ -367,14 +380,17 @@ def _native_stderr_dropped():
     sys.stderr.flush()
     saved, null = os.dup(2), os.open(os.devnull, os.O_WRONLY)
     stream = sys.stderr
-    sys.stderr = open(saved, "w", buffering=1, encoding=stream.encoding, errors="backslashreplace", closefd=False)
+    sys.stderr = _Stderr(open(saved, "wb", buffering=0, closefd=False), encoding=stream.encoding, errors="backslashreplace", line_buffering=True, write_through=True)
     os.dup2(null, 2)
     try:
         yield
     finally:
+        mid_line = not sys.stderr.at_line_start  # a progress bar cut short: what follows starts a line
         sys.stderr.flush()
         os.dup2(saved, 2)
         sys.stderr = stream
+        if mid_line:
+            stream.write("\n")
         os.close(saved)
         os.close(null)
 
@@ -399,5 +415,5 @@ def main(argv=None) -> int:
         except KeyboardInterrupt as exc:
             signum = getattr(exc, "signum", signal.SIGINT)
             interrupt.stop_children()
-            print(f"error: interrupted by {signal.Signals(signum).name}; nothing written", file=sys.stderr)
+            print_error(f"interrupted by {signal.Signals(signum).name}; nothing written")
             return 128 + signum

@@ -7,7 +7,20 @@ import re
 from contextlib import contextmanager
 from contextvars import ContextVar
 
-__all__ = ["ConfigError", "SolverFailure", "VerificationError", "InfeasibleError", "report", "failure_context", "brief", "shown", "EXIT_CHECK_FAILED", "EXIT_BAD_INPUT", "EXIT_NUMERICAL"]
+__all__ = [
+    "ConfigError",
+    "SolverFailure",
+    "VerificationError",
+    "InfeasibleError",
+    "report",
+    "print_error",
+    "failure_context",
+    "brief",
+    "shown",
+    "EXIT_CHECK_FAILED",
+    "EXIT_BAD_INPUT",
+    "EXIT_NUMERICAL",
+]
 
 EXIT_CHECK_FAILED = 1
 """Exit status of a check that did not hold."""
@@ -111,6 +124,16 @@ def _failure_line(exc: BaseException) -> str:
     return line
 
 
+def print_error(message: str) -> None:
+    """Print ``error: message`` as one line on stderr, on a line of its own (after a progress bar's ``\\r``)."""
+    import sys
+
+    stream = sys.stderr
+    if not getattr(stream, "at_line_start", True):
+        stream.write("\n")
+    print(f"error: {' '.join(str(message).split())}", file=stream, flush=True)
+
+
 def report(fn, *args) -> int:
     """Run a command ``fn(*args)``; on a failure print one line on stderr and return the exit status.
 
@@ -123,19 +146,16 @@ def report(fn, *args) -> int:
     environment variable :data:`TRACEBACK_ENV` is set. Interruptions
     (``KeyboardInterrupt``) propagate.
     """
-    import sys
-
     try:
         return fn(*args)
     except ConfigError as exc:
-        print(f"error: {' '.join(str(exc).split())}", file=sys.stderr)
+        print_error(str(exc))
         return EXIT_BAD_INPUT
     except OSError as exc:
-        where = exc.filename if exc.filename is not None else "a file"
-        print(f"error: {where}: {exc.strerror or brief(exc)}", file=sys.stderr)
+        print_error(f"{exc.filename if exc.filename is not None else 'a file'}: {exc.strerror or brief(exc)}")
         return EXIT_BAD_INPUT
     except Exception as exc:
         if not _numerical(exc) and os.environ.get(TRACEBACK_ENV):
             raise
-        print(f"error: {_failure_line(exc)}", file=sys.stderr)
+        print_error(_failure_line(exc))
         return EXIT_NUMERICAL

@@ -18,7 +18,9 @@ thread that does not block it).
 
 from __future__ import annotations
 
+import logging
 import multiprocessing
+import os
 import signal
 import threading
 from contextlib import contextmanager
@@ -67,7 +69,7 @@ def finish() -> None:
     _state["armed"] = False
 
 
-def stop_children(timeout: float = 5.0) -> None:
+def stop_children(timeout: float = 2.0) -> None:
     """Terminate this process's worker processes (``multiprocessing`` children) and wait for them."""
     children = multiprocessing.active_children()
     for p in children:
@@ -84,6 +86,7 @@ def _handler(signum, frame) -> None:
     if first:
         _state["received"] = signum
     if first and _state["armed"]:
+        logging.disable(logging.CRITICAL)  # the command ends: its one line is printed, not the logs of stopping workers
         stop_children()
         if _state["depth"] == 0:
             raise Interrupted(signum)
@@ -99,6 +102,7 @@ def handling():
         yield
         return
     previous = {s: signal.getsignal(s) for s in SIGNALS}
+    logging_disabled = logging.root.manager.disable
     _state.update(received=None, armed=True, depth=0)
     for s in SIGNALS:
         signal.signal(s, _handler)
@@ -108,6 +112,7 @@ def handling():
         _state.update(received=None, armed=False)
         for s, h in previous.items():
             signal.signal(s, h)
+        logging.disable(logging_disabled)
 
 
 @contextmanager
@@ -160,9 +165,21 @@ def worker_init() -> None:
 
     SIGTERM keeps its default action (the parent terminates its workers with
     it) and both signals are unblocked (a worker forked inside
-    :func:`deferred` inherits the block).
+    :func:`deferred` inherits the block). A process forked while a command
+    runs gets the same (:func:`os.register_at_fork`), whoever forks it: it
+    must not take a SIGTERM for an interruption of its own and carry on.
     """
+    _state.update(received=None, armed=False, depth=0)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     if _MASKABLE:
         signal.pthread_sigmask(signal.SIG_UNBLOCK, SIGNALS)
+
+
+def _after_fork_in_child() -> None:
+    if _state["armed"] or _state["depth"]:
+        worker_init()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_after_fork_in_child)

@@ -30,47 +30,62 @@ def _descendants(proc: psutil.Process) -> set:
         return set()
 
 
-def _interrupt_run(tmp_path, sig, early: bool):
-    """Start a real ``run``, send ``sig`` (0.3 s after the start, or once the worker computes), check the promise."""
+def _interrupt(tmp_path, argv, sig, early: bool = False, after: str | None = None):
+    """Start a real command, send ``sig`` 0.3 s after the start or once its workers compute, check the promise.
+
+    ``after``: a stage line to wait for before looking for the workers.
+    """
     out = tmp_path / "out"
     before = _old_outputs(out)
-    p = subprocess.Popen([sys.executable, "-m", "replication", "run", "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    p = subprocess.Popen([sys.executable, "-m", "replication", *argv, "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     proc, seen = psutil.Process(p.pid), set()
     if early:
         time.sleep(0.3)
     else:
-        for line in p.stdout:  # the stage lines: the worker of the second column started with the computation
-            if line.startswith("[ 2]"):
+        for line in p.stdout if after else ():
+            if line.startswith(after):
                 break
-        deadline = time.monotonic() + 60
+        deadline = time.monotonic() + 120
         while not seen and time.monotonic() < deadline:
             seen |= _descendants(proc)
             time.sleep(0.05)
-        assert seen, "the worker of the second column never started"
+        assert seen, "the workers never started"
         time.sleep(0.5)
     seen |= _descendants(proc)
     p.send_signal(sig)
+    sent = time.monotonic()
     _, err = p.communicate(timeout=300)
     assert p.returncode == 128 + sig
-    one_line(err, f"interrupted by {signal.Signals(sig).name}", "nothing written")
+    assert err.splitlines()[-1] == f"error: interrupted by {signal.Signals(sig).name}; nothing written"
+    if argv[0] != "sweep":  # sweep's progress bar shares stderr
+        one_line(err)
+    assert "Traceback" not in err
     assert snapshot(out) == before
     _, alive = psutil.wait_procs([psutil.Process(pid) for pid in seen if psutil.pid_exists(pid)], timeout=10)
     assert not alive, alive
+    return time.monotonic() - sent
 
 
 @pytest.mark.slow
 def test_sigint_during_the_computation(tmp_path):
-    _interrupt_run(tmp_path, signal.SIGINT, early=False)
+    _interrupt(tmp_path, ["run"], signal.SIGINT, after="[ 2]")
 
 
 @pytest.mark.slow
 def test_sigint_very_early(tmp_path):
-    _interrupt_run(tmp_path, signal.SIGINT, early=True)
+    _interrupt(tmp_path, ["run"], signal.SIGINT, early=True)
 
 
 @pytest.mark.slow
 def test_sigterm_during_the_computation(tmp_path):
-    _interrupt_run(tmp_path, signal.SIGTERM, early=False)
+    _interrupt(tmp_path, ["run"], signal.SIGTERM, after="[ 2]")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("argv", [["forensics", "--only", "as_printed,lx_behind,lx_cg,ca_q_Zq", "--workers", "2"], ["sweep", "--param", "q21", "--points", "6", "--jobs", "2"]])
+def test_the_other_commands_stop_their_workers(tmp_path, argv):
+    """Measured before: the forensics workers (forked with the parent's handlers) took SIGTERM for an interruption and went on."""
+    assert _interrupt(tmp_path, argv, signal.SIGINT) < 30
 
 
 SCS_SCRIPT = textwrap.dedent(
@@ -212,3 +227,26 @@ def test_a_swallowed_interrupt_never_exits_0(monkeypatch):
     status, _, err = in_process("check")
     assert status == 130
     one_line(err, "interrupted by SIGINT")
+
+
+def _sleep():
+    time.sleep(30)
+
+
+def test_a_process_forked_during_a_command_dies_of_sigterm():
+    """A worker forked with the command's handlers would take SIGTERM for an interruption of its own and carry on."""
+    import multiprocessing
+
+    with interrupt.handling():
+        child = multiprocessing.get_context("fork").Process(target=_sleep)
+        child.start()
+        try:
+            time.sleep(0.2)
+            os.kill(child.pid, signal.SIGINT)  # ignored: the parent decides
+            time.sleep(0.2)
+            assert child.is_alive()
+            child.terminate()
+            child.join(5)
+        finally:
+            child.kill()
+    assert child.exitcode == -signal.SIGTERM
