@@ -520,7 +520,7 @@ def _elevon(params: Parameters) -> None:
         stuck = uncontrollable_modes(plant.A, plant.B)
         if not stuck:
             continue
-        names = f"{mode}.Zde, {mode}.Mde"
+        names = f"{mode}.Zde, {mode}.Mde" + (f" (under the reading {', '.join(f'{k} = {v!r}' for k, v in params.reading.changes().items())})" if params.reading.changes() else "")
         unstable = [s for s in stuck if s.real + qii / 2 >= 0]
         s = (unstable or stuck)[0]
         at = f"s = {s.real:.4g}{s.imag:+.4g}j"
