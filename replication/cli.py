@@ -38,6 +38,7 @@ from __future__ import annotations
 import argparse
 import io
 import json
+import math
 import os
 import re
 import signal
@@ -74,6 +75,21 @@ class CommandLineParser(argparse.ArgumentParser):
 
 def _dump(obj) -> str:
     return json.dumps(obj, indent=1, sort_keys=True, allow_nan=False) + "\n"
+
+
+def _json_ready(obj):
+    """``obj`` as JSON holds it: an infinite or NaN float as the string :func:`replication.pipeline.jsonable` writes.
+
+    A ledger row is built from the rounded results and keeps floats, ``inf``
+    included (the norm of an unstable loop: the Note's gains on a changed model).
+    """
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return "nan" if obj != obj else ("inf" if obj > 0 else "-inf")
+    if isinstance(obj, dict):
+        return {k: _json_ready(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [_json_ready(v) for v in obj]
+    return obj
 
 
 def _parameters(config):
@@ -156,7 +172,7 @@ def _compute_results(params, command: str, echo: bool = True) -> tuple[dict, dic
     results["readings"] = {NOTE_READING: {"description": spec.description, "changes": spec.changes, **{k: v for k, v in reading_results.items() if k != "ledger"}}}
     results["readings"][NOTE_READING]["ledger_summary"] = ledger.summary(rows, "reading_status")
     interrupt.check()
-    return results, timings
+    return _json_ready(results), timings
 
 
 def _run(args) -> int:

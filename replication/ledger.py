@@ -380,7 +380,8 @@ def _check_status(rid: str, status: str, value: float, declared: dict, where: st
         return [f"{rid}{where}: status {status}, declared {declared['status']}"]
     if declared["status"] == "deviates":
         ref, rtol = declared["reference"], declared["rtol"]
-        if abs(value - ref) > rtol * abs(ref):
+        value = _num(value)  # "inf" as results.json writes it
+        if not abs(value - ref) <= rtol * abs(ref):
             return [f"{rid}{where}: reproduced {value:.8g} left its reference {ref:.8g} (rtol {rtol:g})"]
     return []
 
@@ -493,14 +494,26 @@ _KINDS = {
 }
 
 
+NONFINITE = ("inf", "-inf", "nan")
+"""How ``results.json`` writes the numbers JSON cannot hold (:func:`replication.pipeline.jsonable`)."""
+
+_NUMERIC = ("reproduced", "rel_error", "tolerance", "reading_reproduced", "reading_rel_error")
+
+
 def _kind_holds(kind: str, v) -> bool:
+    number = _is_number(v) or v in NONFINITE
     return {
         "text": isinstance(v, str),
         "a number or text": isinstance(v, str) or _is_number(v),
-        "a number": _is_number(v),
-        "a number or empty": v == "" or _is_number(v),
+        "a number": number,
+        "a number or empty": v == "" or number,
         "reproduced or deviates": v in STATUSES,
     }[kind]
+
+
+def _floats(row: dict) -> dict:
+    """The row with its numbers as floats (``"inf"`` as written in the file read back)."""
+    return {k: (_num(v) if k in _NUMERIC and v in NONFINITE else v) for k, v in row.items()}
 
 
 def validate_rows(rows) -> None:
@@ -679,8 +692,8 @@ def verify(results: dict, declared: dict | None = None) -> list[tuple[str | None
         raise ConfigError(f"must be a JSON object, got {type(results).__name__}")
     if "ledger" not in results:
         raise ConfigError("no ledger in the results file")
-    rows = results["ledger"]
-    validate_rows(rows)
+    validate_rows(results["ledger"])
+    rows = [_floats(r) for r in results["ledger"]]
     rebuilt = _rebuilt(results)
     problems = [(r["id"], p) for r in rows for p in _row_problems(r)]
     stored = {r["id"]: r for r in rows}

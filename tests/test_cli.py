@@ -248,3 +248,24 @@ def test_a_config_run_verifies_and_is_held_to_the_notes_statuses(tmp_path):
     assert c.returncode == 1 and c.stderr
     for line in c.stderr.splitlines():
         assert re.match(r"^FAIL [\w.]+: (\(reading \w+\) )?reproduced \S+ left its reference", line), line
+
+
+def test_an_unstable_loop_is_written_and_verified(tmp_path, monkeypatch):
+    """The Note's gains on a changed model may not stabilise it: the infinite norm is written as "inf", and check reads it."""
+    import copy
+
+    from cli_helpers import COMMITTED_RESULTS
+
+    from replication import pipeline
+
+    computed = {k: v for k, v in json.loads(COMMITTED_RESULTS.read_text()).items() if k not in ("ledger", "ledger_summary", "readings")}
+    computed["published_gains"]["deterministic_hinf"]["RC"]["open"] = "inf"  # an unstable loop has no cross-check
+    computed["verification"] = [c for c in computed["verification"] if c["quantity"] != "published_gains.deterministic_hinf.RC.open"]
+    monkeypatch.setattr(pipeline, "compute", lambda params, progress=None, **kwargs: (copy.deepcopy(computed), {}))
+    status, _, err = in_process("run", "--out", tmp_path / "out")
+    assert status == 0, err
+    row = next(r for r in json.loads((tmp_path / "out" / "results.json").read_text())["ledger"] if r["id"] == "audit.hinf.RC.open")
+    assert (row["reproduced"], row["rel_error"], row["status"]) == ("inf", "inf", "deviates")
+    status, _, err = in_process("check", "--results", tmp_path / "out" / "results.json")
+    assert status == 1 and "FAIL audit.hinf.RC.open: reproduced inf left its reference 26.160648 (rtol 1e-05)" in err.splitlines()
+    assert all(re.search(r"declared|left its reference", line) for line in err.splitlines())  # the Note's statuses, not the file's form
