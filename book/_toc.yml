@@ -13,5 +13,6 @@ chapters:
   - file: 10_forensics
   - file: 11_design_space
   - file: 12_montecarlo
+  - file: 14_engine
   - file: 13_performance
   - file: 09_reproducibility

@@ -131,7 +131,7 @@ def _reading_results(params) -> tuple[dict, float]:
     start = time.perf_counter()
     results, _ = compute(params, progress=None)
     results = jsonable(results)
-    keep = {k: results[k] for k in ("designs", "deterministic_hinf", "stochastic_level", "published_gains", "verification", "simulation")}
+    keep = {k: results[k] for k in ("designs", "deterministic_hinf", "stochastic_level", "published_gains", "verification", "simulation", "bounds")}
     keep["ledger"] = ledger.build_ledger(results)
     return keep, time.perf_counter() - start
 

@@ -714,6 +714,7 @@ def verify(results: dict, declared: dict | None = None) -> list[tuple[str | None
         problems.append((rid, f"{head[len(rid) :].strip()} {message}".strip()))
     problems += [(None, d) for d in differences(summary(rows), results.get("ledger_summary"), "ledger_summary", "counted from the rows")]
     problems += _verification_problems(results, "")
+    problems += _bounds_problems(rows, results.get("bounds"), "reproduced", "")
     if "reading" in rows[0]:
         reading = rows[0]["reading"]
         from .forensics import reading_spec
@@ -724,4 +725,34 @@ def verify(results: dict, declared: dict | None = None) -> list[tuple[str | None
         expected = {"description": spec.description, "changes": spec.changes, "ledger_summary": summary(rows, "reading_status")}
         problems += [(None, d) for d in differences(expected, mine, f"readings.{reading}", "expected")]
         problems += _verification_problems(entry, f"readings.{reading}.")
+        problems += _bounds_problems(rows, entry.get("bounds"), "reading_reproduced", f"readings.{reading}.")
+    return problems
+
+
+BOUNDED = ("gamma_opt.", "level.", "audit.level.")
+"""Ledger rows whose value is a level between two proofs (``results["bounds"]``)."""
+
+BOUNDS_RTOL = 1e-4
+"""Largest width of a proven bracket."""
+
+
+def _bounds_problems(rows: list[dict], bounds, column: str, where: str) -> list[tuple[str | None, str]]:
+    """Every bounded row's value must be the certified end of its bracket, the bracket at most :data:`BOUNDS_RTOL` wide."""
+    if not isinstance(bounds, dict):
+        return [(None, f"{where}bounds: missing (every optimum and level carries its two proven bounds)")]
+    problems = []
+    for r in rows:
+        if not r["id"].startswith(BOUNDED):
+            continue
+        b = bounds.get(r["id"])
+        value = _num(r[column])
+        if not math.isfinite(value):
+            continue  # an unstable closed loop: no bracket, both ends infinite
+        if not isinstance(b, dict) or not all(isinstance(b.get(k), (int, float)) for k in ("upper", "lower")) or not all(isinstance(b.get(k), str) and b[k] for k in ("upper_proof", "lower_proof")):
+            problems.append((r["id"], f"{where}bounds: no proven bracket with its proofs for this row"))
+            continue
+        if not math.isclose(b["upper"], value, rel_tol=1e-9):
+            problems.append((r["id"], f"{column} {value:.10g} is not the certified end {b['upper']:.10g} of {where}bounds"))
+        if not 0 < b["lower"] <= b["upper"] <= b["lower"] * (1 + BOUNDS_RTOL):
+            problems.append((r["id"], f"{where}bounds: [{b['lower']:.10g}, {b['upper']:.10g}] is not a bracket at most {BOUNDS_RTOL:.0e} wide"))
     return problems

@@ -3,7 +3,8 @@
 :func:`compute` runs the stages in the Note's order and returns the results
 (JSON-ready, no figures) with the time of each stage. Every optimum and every
 stochastic level is a bracket between two proofs checked in exact arithmetic:
-``results["bounds"]`` holds both ends and the name of each proof, and the
+``results["bounds"]`` holds both ends and the name of each proof under the id of
+its ledger row (``gamma_opt.MJC``, ``level.RC``, ``audit.level.SDH``, ...), and the
 ``verification`` entries of kind ``bracket`` hold the same with the width.
 """
 
@@ -90,11 +91,11 @@ def _bounds(value, lower, proofs) -> dict:
     return {"upper": value, "lower": lower, "upper_proof": proofs["upper"], "lower_proof": proofs["lower"]}
 
 
-def _level(level, what: str, checks: list, bounds: dict) -> float:
-    """Record a level's bracket (a verification entry and its bounds); return its certified value."""
+def _level(level, what: str, row: str, checks: list, bounds: dict) -> float:
+    """Record a level's bracket (a verification entry, and its bounds under ledger row ``row``); return its certified value."""
     if level.mean_square_stable:
         checks.append(bracket(what, level.value, level.lower, level.proofs, LEVEL_RTOL))
-    bounds[what] = _bounds(level.value, level.lower, level.proofs)
+    bounds[row] = _bounds(level.value, level.lower, level.proofs)
     return level.value
 
 
@@ -128,9 +129,10 @@ def compute(params: Parameters, progress=print, printed_gain_simulations: bool =
         with stage(f"design {name} (IV)"):
             designs[name] = fn(params, plants)
             checks += designs[name].verification
-    for c in checks:
-        if c["kind"] == "bracket":
-            bounds[c["quantity"]] = _bounds(c["value"], c["check_value"][0], {"upper": c["method"], "lower": c["check_method"]})
+    for name, d in designs.items():
+        for c in d.verification:
+            if c["kind"] == "bracket":  # designs.<name>.gamma_opt[.<mode>] -> the ledger's gamma_opt.<name>[.<mode>]
+                bounds[c["quantity"].replace(f"designs.{name}.gamma_opt", f"gamma_opt.{name}")] = _bounds(c["value"], c["check_value"][0], {"upper": c["method"], "lower": c["check_method"]})
     results["designs"] = {name: {"gamma_opt": d.gamma_opt, "gamma_lower": d.gamma_lower, "gamma_design": d.gamma_design, "K": {m: np.ravel(d.K[m]) for m in MODES}} for name, d in designs.items()}
     gains = {name: {m: np.ravel(d.K[m]) for m in MODES} for name, d in designs.items()}
     printed = {name: {m: np.array(published.PRINTED_GAINS[name][m]) for m in MODES} for name in DESIGNS}
@@ -141,9 +143,9 @@ def compute(params: Parameters, progress=print, printed_gain_simulations: bool =
         system = jump_system(params, plants)
         # the levels of the RC and MJC gains were certified by their syntheses; SDH's two gains meet here first
         levels = {"RC": designs["RC"].synthesis.gains_level, "SDH": stochastic_level(system, [gains["SDH"][m] for m in MODES]), "MJC": designs["MJC"].synthesis.gains_level}
-        results["stochastic_level"] = {name: _level(levels[name], f"stochastic_level.{name}", checks, bounds) for name in DESIGNS}
+        results["stochastic_level"] = {name: _level(levels[name], f"stochastic_level.{name}", f"level.{name}", checks, bounds) for name in DESIGNS}
         printed_levels = comparison(system, {name: [printed[name][m] for m in MODES] for name in DESIGNS})
-        printed_level = {name: _level(printed_levels[name], f"published_gains.stochastic_level.{name}", checks, bounds) for name in DESIGNS}
+        printed_level = {name: _level(printed_levels[name], f"published_gains.stochastic_level.{name}", f"audit.level.{name}", checks, bounds) for name in DESIGNS}
     results["published_gains"] = {"K": printed, "deterministic_hinf": printed_hinf, "stochastic_level": printed_level}
     with stage("simulations (IV.B)"):
         results["simulation"] = {"durations": duration_study(params, gains), "nominal_duration": params.duration}

@@ -68,6 +68,14 @@ def _forged_input(r):
     r["parameters"]["tau"] = 0.05
 
 
+def _forged_lower_bound(r):  # a "proof" that the MJC level is nearly exact
+    r["bounds"]["level.MJC"]["lower"] = r["bounds"]["level.MJC"]["upper"] * 1.001
+
+
+def _missing_proof(r):
+    del r["readings"]["ca_q_Zq"]["bounds"]["gamma_opt.SDH.open"]
+
+
 @pytest.mark.parametrize(
     "forge, rid, what",
     [
@@ -79,6 +87,8 @@ def _forged_input(r):
         (_forged_rel_error, "hinf.RC.open", "rel_error"),
         (_forged_reading_value, "gamma_opt.RC", "reading_reproduced"),
         (_forged_input, "tau", "rebuilt from the results"),
+        (_forged_lower_bound, "level.MJC", "bounds"),
+        (_missing_proof, "gamma_opt.SDH.open", "no proven bracket"),
     ],
 )
 def test_a_forgery_fails_naming_the_row(tmp_path, honest, forge, rid, what):

@@ -261,7 +261,10 @@ def test_bad_systems_name_the_argument(change, match):
         JumpSystem(**args)
 
 
-@pytest.mark.parametrize("kwargs, match", [({"gamma": -1.0}, "^gamma: must be a positive"), ({"gamma": float("nan")}, "^gamma: must be a positive"), ({"factor": 0.5}, "^factor: must be at least 1"), ({"rtol": 0.0}, "^rtol")])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [({"gamma": -1.0}, "^gamma: must be a positive"), ({"gamma": float("nan")}, "^gamma: must be a positive"), ({"factor": 0.5}, "^factor: must be at least 1"), ({"rtol": 0.0}, "^rtol")],
+)
 def test_bad_synthesis_arguments_name_the_argument(kwargs, match):
     system = JumpSystem(-np.eye(2), [[0.0], [1.0]], [[1.0], [0.0]], [[1.0, 0.0], [0.0, 0.0]], [[0.0], [1.0]], [[0.0]])
     with pytest.raises(ConfigError, match=match):

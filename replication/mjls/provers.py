@@ -72,6 +72,17 @@ def prove_upper_by_lmi(raw, family, g: float, coords, lmi_modes=None, gains=None
     return None
 
 
+MULTIPRECISION_SIZE = 40
+"""Largest total size of the dual variables (sum over the modes) for which the multiprecision
+solver is tried: its time grows fast (measured: about 1.5 s at 26, the Note's MJC analysis, and 60 s
+at 75, three modes of six states)."""
+
+
+def _dual_size(modes, family) -> int:
+    n = modes[0][0].shape[0]
+    return sum(n + m[2].shape[1] + m[3].shape[0] + n * len(family.couplings[i]) for i, m in enumerate(modes))
+
+
 def prove_lower(raw, family, g: float, coords, lmi_modes=None, gains=None) -> cert.LowerProof | None:
     """A lower proof at ``g``: the dual SDP's candidate checked exactly, trying each coordinate system.
 
@@ -79,7 +90,7 @@ def prove_lower(raw, family, g: float, coords, lmi_modes=None, gains=None) -> ce
     with ``gains``); by default ``raw``. If Clarabel's candidates suggest infeasibility but none
     passes the exact check (its accuracy, about 1e-9, is not enough for stiff problems), the
     multiprecision solver (:data:`replication.sdp.MULTIPRECISION`, if installed) is tried once,
-    in the first coordinates that gave a candidate.
+    in the first coordinates that gave a candidate, for problems up to :data:`MULTIPRECISION_SIZE`.
     """
     modes = raw if lmi_modes is None else lmi_modes
     suggested = None
@@ -93,7 +104,7 @@ def prove_lower(raw, family, g: float, coords, lmi_modes=None, gains=None) -> ce
             if proof is not None:
                 return proof
             suggested = T if suggested is None else suggested
-    if suggested is not None and multiprecision_available():
+    if suggested is not None and multiprecision_available() and _dual_size(modes, family) <= MULTIPRECISION_SIZE:
         try:
             Z = farkas_candidate(modes, family, g, suggested, solvers=(MULTIPRECISION,))
         except (SolverFailure, np.linalg.LinAlgError):

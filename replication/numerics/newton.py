@@ -37,6 +37,7 @@ No SDP solver is involved.
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable, Sequence
 from typing import NamedTuple
 
@@ -124,7 +125,9 @@ def coupled_lyapunov(F: Sequence[np.ndarray], Q: np.ndarray, rhs: Sequence[np.nd
     Qa = np.asarray(Q, dtype=float)
     if N == 1:  # one mode: Bartels-Stewart, (F + q/2 I)^T X + X (F + q/2 I) = rhs
         Ft = F[0] + (Qa[0, 0] / 2) * np.eye(n)
-        X = solve_continuous_lyapunov(Ft.T, np.asarray(rhs[0]))
+        with warnings.catch_warnings():  # near-singular operators warn; the caller checks the residual anyway
+            warnings.simplefilter("ignore", RuntimeWarning)
+            X = solve_continuous_lyapunov(Ft.T, np.asarray(rhs[0]))
         if not np.all(np.isfinite(X)):
             raise np.linalg.LinAlgError("singular Lyapunov operator")
         return [(X + X.T) / 2]
