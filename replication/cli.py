@@ -38,7 +38,6 @@ from __future__ import annotations
 import argparse
 import io
 import json
-import math
 import os
 import re
 import signal
@@ -77,21 +76,6 @@ def _dump(obj) -> str:
     return json.dumps(obj, indent=1, sort_keys=True, allow_nan=False) + "\n"
 
 
-def _json_ready(obj):
-    """``obj`` as JSON holds it: an infinite or NaN float as the string :func:`replication.pipeline.jsonable` writes.
-
-    A ledger row is built from the rounded results and keeps floats, ``inf``
-    included (the norm of an unstable loop: the Note's gains on a changed model).
-    """
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return "nan" if obj != obj else ("inf" if obj > 0 else "-inf")
-    if isinstance(obj, dict):
-        return {k: _json_ready(v) for k, v in obj.items()}
-    if isinstance(obj, list):
-        return [_json_ready(v) for v in obj]
-    return obj
-
-
 def _parameters(config):
     """The parameters of ``--config`` (the printed ones if ``None``), checked for physical sense."""
     from .parameters import load_config, validate_physical
@@ -123,56 +107,12 @@ class _Progress:
         interrupt.check()
 
 
-def _reading_results(params) -> tuple[dict, float]:
-    """Results and ledger rows under a reading (run in a worker process)."""
-    from . import ledger
-    from .pipeline import compute, jsonable
-
-    start = time.perf_counter()
-    results, _ = compute(params, progress=None)
-    results = jsonable(results)
-    keep = {k: results[k] for k in ("designs", "deterministic_hinf", "stochastic_level", "published_gains", "verification", "simulation", "bounds")}
-    keep["ledger"] = ledger.build_ledger(results)
-    return keep, time.perf_counter() - start
-
-
 def _compute_results(params, command: str, echo: bool = True) -> tuple[dict, dict]:
-    """Everything ``results.json`` holds, as ``run`` computes it: both ledger columns, the reading, the summaries.
+    """:func:`replication.pipeline.replicate`, its stages echoed and named in a failure's report."""
+    from .pipeline import replicate
 
-    The second column runs in a worker process, on the other core; an error or
-    a signal terminates it.
-    """
-    from concurrent.futures import ProcessPoolExecutor
-
-    from . import ledger
-    from .forensics import NOTE_READING, reading_spec
-    from .pipeline import compute, jsonable
-
-    spec = reading_spec(NOTE_READING)
     with failure_context(f"{command}, in its first stage", _advice(params)) as context:
-        with interrupt.deferred():  # the pool's threads and worker block the signals the parent handles
-            pool = ProcessPoolExecutor(max_workers=1, initializer=interrupt.worker_init)
-            second = pool.submit(_reading_results, spec.parameters(params))
-        try:
-            results, timings = compute(params, progress=_Progress(context, command, echo))
-            context["stage"] = f"{command}, the second column (reading {NOTE_READING})"
-            reading_results, reading_time = second.result()
-        except BaseException:
-            interrupt.stop_children()
-            raise
-        finally:
-            pool.shutdown(wait=True, cancel_futures=True)
-    timings[f"second column: reading {NOTE_READING} (in parallel)"] = reading_time
-    if echo:
-        print(f"[{len(timings):2d}] {'reading ' + NOTE_READING + ' (in parallel)':<34s} {reading_time:6.2f} s", flush=True)
-    results = jsonable(results)
-    rows = ledger.add_reading_column(ledger.build_ledger(results), reading_results["ledger"], NOTE_READING)
-    results["ledger"] = rows
-    results["ledger_summary"] = ledger.summary(rows)
-    results["readings"] = {NOTE_READING: {"description": spec.description, "changes": spec.changes, **{k: v for k, v in reading_results.items() if k != "ledger"}}}
-    results["readings"][NOTE_READING]["ledger_summary"] = ledger.summary(rows, "reading_status")
-    interrupt.check()
-    return _json_ready(results), timings
+        return replicate(params, progress=_Progress(context, command, echo), stage=lambda name: context.update(stage=f"{command}, {name}"))
 
 
 def _run(args) -> int:

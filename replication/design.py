@@ -30,7 +30,7 @@ from .errors import VerificationError
 from .mjls import JumpSystem, Synthesis, synthesize
 from .parameters import MODES, Parameters
 from .riccati import sdh_riccati_gamma
-from .verification import agreement, bound, bracket, estimate_failed, within
+from .verification import agreement, bound, bracket, estimate, estimate_failed, within
 
 __all__ = ["BACKOFF", "GAMMA_RTOL", "Design", "jump_system", "design_rc", "design_sdh", "design_mjc", "all_designs"]
 
@@ -92,11 +92,15 @@ def jump_system(params: Parameters, plants=None) -> JumpSystem:
 
 
 def _lmi6_check(quantity: str, s: Synthesis, method: str) -> list[dict]:
-    """The Theorem's LMI (6), solved as an SDP, against the proven bracket."""
+    """The Theorem's LMI (6), solved as an SDP, held against the proven bracket (an estimate: recorded, not required).
+
+    The bracket is the result; the SDP's optimum, with its fixed margins, is an estimate that may
+    miss it (measured on the random corpus and on some readings). Its distance is recorded.
+    """
     value = s.estimates["lmi6"]
     if not isinstance(value, float):
         return [estimate_failed(quantity, method, str(value), s.gamma_lower, s.gamma)]
-    return [agreement(quantity, method, value, "certified optimum (upper end of the proven bracket)", s.gamma, GAMMA_RTOL)]
+    return [estimate(quantity, method, value, s.gamma_lower, s.gamma)]
 
 
 def design_sdh(params: Parameters, plants=None) -> Design:

@@ -21,18 +21,17 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from scipy.optimize import least_squares
 
-from . import published
+from . import artefacts, published
 from .augmentation import AugmentedPlant, augmented_plants
-from .design import design_mjc, design_rc, design_sdh, jump_system
+from .design import jump_system
 from .deterministic import closed_loop_norm
-from .errors import ConfigError, InfeasibleError, SolverFailure, VerificationError
-from .mjls import JumpSystem, optimal_level
+from .errors import ConfigError
+from .mjls import optimal_level
 from .parameters import MODES, Parameters
 from .riccati import sdh_riccati_gamma
-from .simulation import metrics, simulate
 from .stochastic import stochastic_level
 
-__all__ = ["NOTE_READING", "reading_spec", "ReadingSpec", "REGISTRY", "REPORTS", "evaluate_reading", "run_registry", "free_fit", "forensics", "conclusion", "source_digest", "load_or_compute"]
+__all__ = ["NOTE_READING", "reading_spec", "ReadingSpec", "REGISTRY", "REPORTS", "evaluate_reading", "run_registry", "free_fit", "forensics", "conclusion", "load_or_compute"]
 
 REPORTS = {
     "gamma": lambda g: g,
@@ -127,90 +126,56 @@ TARGET_IDS = _GAMMA_IDS + _NORM_IDS + _LEVEL_IDS
 
 def _safe(fn, *args):
     """``(fn(*args), None)``, or ``(None, "Error: message")`` for the failures a reading may provoke."""
+    from .pipeline import FAILURES
+
     try:
         return fn(*args), None
-    except (ConfigError, InfeasibleError, SolverFailure, VerificationError, ArithmeticError, np.linalg.LinAlgError, ValueError) as exc:
+    except FAILURES as exc:
         return None, f"{type(exc).__name__}: {exc}"
 
 
-def _printed_gain_figures(plants, system) -> tuple[dict, dict]:
-    norms, levels = {}, {}
-    for name in ("RC", "SDH", "MJC"):
-        K = {m: np.array(published.PRINTED_GAINS[name][m]) for m in MODES}
-        norms[name] = {m: closed_loop_norm(p, K[m]).value for m, p in zip(MODES, plants)}
-        lev, err = _safe(stochastic_level, system, [K[m] for m in MODES])
-        levels[name] = lev.value if lev is not None else err
-    return norms, levels
-
-
 def evaluate_reading(spec: ReadingSpec, base: Parameters | None = None) -> dict:
-    """Run one reading through the engine: designs, norms, levels, simulations.
+    """Run one reading through the engine: the computation of ``run`` (:func:`replication.pipeline.compute`).
 
     Returns ``{id, description, changes, report, results, errors, max_rel_error}``;
     ``results`` has the names of ``results.json`` (``designs``,
     ``deterministic_hinf``, ``stochastic_level``, ``published_gains``,
-    ``simulation``). ``errors`` holds the relative error against each printed
-    number of :data:`TARGET_IDS`: the gammas are this reading's optimal
-    levels (each bracketed by two exact proofs, in ``results["gamma_opt"]``), the
-    norms and levels those of the Note's *printed gains* on this reading's
-    model (no synthesis involved). A reading may make a design fail its
-    second-method checks; the failure is recorded, not hidden
+    ``simulation``: the metrics at the nominal duration). ``errors`` holds the
+    relative error against each printed number of :data:`TARGET_IDS`: the gammas
+    are this reading's optimal levels (each bracketed by two exact proofs, in
+    ``results["gamma_opt"]``), the norms and levels those of the Note's *printed
+    gains* on this reading's model (no synthesis involved). A reading may make a
+    design fail its checks; the failure is recorded, not hidden
     (``design_failures``, ``gamma_opt_failures``).
     """
+    from .pipeline import compute
+
     params = spec.parameters(base or Parameters())
-    plants = augmented_plants(params)
-    system = jump_system(params, plants)
-    designs, failures = {}, {}
-    for name, fn in (("RC", design_rc), ("SDH", design_sdh), ("MJC", design_mjc)):
-        d, err = _safe(fn, params, plants)
-        if d is None:
-            failures[name] = err
-        else:
-            designs[name] = d
-    norms_printed, levels_printed = _printed_gain_figures(plants, system)
+    raw, _ = compute(params, progress=None, tolerate=True, durations=(params.duration,))
+    failures = raw["failures"]
+    nominal = f"{params.duration:g}"
+
+    def at_nominal(study):
+        return study if isinstance(study, str) else {n: m[nominal] for n, m in study.items()}
+
     results = {
-        "designs": {n: {"gamma_opt": d.gamma_opt, "gamma_design": d.gamma_design, "K": {m: np.ravel(d.K[m]) for m in MODES}} for n, d in designs.items()},
-        "design_failures": failures,
-        "deterministic_hinf": {n: {m: closed_loop_norm(p, d.K[m]).value for m, p in zip(MODES, plants)} for n, d in designs.items()},
-        "stochastic_level": {},
-        "published_gains": {"deterministic_hinf": norms_printed, "stochastic_level": levels_printed},
-        "simulation": {},
+        "designs": {n: {k: d[k] for k in ("gamma_opt", "gamma_design", "K")} for n, d in raw["designs"].items()},
+        "design_failures": {k.split(".")[1]: v for k, v in failures.items() if k.startswith("designs.")},
+        "deterministic_hinf": raw["deterministic_hinf"],
+        "stochastic_level": raw["stochastic_level"],
+        "published_gains": {k: raw["published_gains"][k] for k in ("deterministic_hinf", "stochastic_level")},
+        "simulation": {"designs": at_nominal(raw["simulation"]["durations"]), "published_gains": at_nominal(raw["published_gains"]["simulation"]["durations"])},
+        "gamma_opt": raw["gamma_opt"],
+        "gamma_opt_failures": {k: v for k, v in failures.items() if k.startswith("gamma_opt.")},
     }
-    for n, d in designs.items():
-        lev, err = (d.synthesis.gains_level, None) if n != "SDH" else _safe(stochastic_level, system, [d.K[m] for m in MODES])
-        results["stochastic_level"][n] = lev.value if lev is not None else err
-    for label, gains in (("designs", {n: d.K for n, d in designs.items()}), ("published_gains", published.PRINTED_GAINS)):
-        sims = {}
-        for n, g in gains.items():
-            response, err = _safe(simulate, params, g)
-            sims[n] = metrics(params, response) if response is not None else err
-        results["simulation"][label] = sims
     report = REPORTS[spec.report]
-    # the optimal levels themselves, each bracketed by two proofs, whether or not the full design
-    # (gains at the back-off, second methods) went through
-    optima, optimum_failures = {}, {}
-    for pid, args in (
-        ("gamma_opt.RC", (system, True)),
-        ("gamma_opt.SDH.folded", (JumpSystem.from_plants([plants[0]], [[0.0]]), False)),
-        ("gamma_opt.SDH.open", (JumpSystem.from_plants([plants[1]], [[0.0]]), False)),
-        ("gamma_opt.MJC", (system, False)),
-    ):
-        name, *mode = pid.split(".")[1:]
-        if name in designs:  # the design bracketed this optimum already
-            g = designs[name].gamma_opt
-            optima[pid] = g[mode[0]] if mode else g
-            continue
-        opt, err = _safe(lambda a=args: optimal_level(a[0], common=a[1], lmi6=False))
-        optima[pid] = opt.gamma if opt is not None else None
-        if err:
-            optimum_failures[pid] = err
-    results["gamma_opt"] = optima
-    results["gamma_opt_failures"] = optimum_failures
-    reproduced = dict(optima)
+    reproduced = dict(results["gamma_opt"])
+    printed_gains = results["published_gains"]
     for d in ("RC", "SDH", "MJC"):
         for m in MODES:
-            reproduced[f"hinf.{d}.{m}"] = norms_printed[d][m]
-        reproduced[f"level.{d}"] = levels_printed[d]
+            norms = printed_gains["deterministic_hinf"][d]
+            reproduced[f"hinf.{d}.{m}"] = norms[m] if isinstance(norms, dict) else norms
+        reproduced[f"level.{d}"] = printed_gains["stochastic_level"][d]
     errors = {}
     for pid in TARGET_IDS:
         value = reproduced[pid]
@@ -423,60 +388,21 @@ def forensics(base: Parameters | None = None, progress=None, workers: int = 2, r
         "conclusion": summary,
         "errata": errata(readings, fit) if {"as_printed", "ca_q_Zq", "coupling_Xi", "alpha_state"} <= {r["id"] for r in readings} else [],
         "tolerance": published.GAMMA_TOL,
-        "source_digest": source_digest(),
+        artefacts.DIGEST_KEY: artefacts.source_digest(),
     }
 
 
-STUDY_MODULES = (
-    "augmentation",
-    "deterministic",
-    "design",
-    "errata",
-    "errors",
-    "forensics",
-    "markov",
-    "parameters",
-    "pipeline",
-    "plant",
-    "published",
-    "riccati",
-    "sdp",
-    "simulation",
-    "stochastic",
-    "theorem",
-    "verification",
-)
-"""The modules the forensics study depends on (the source digest covers exactly these)."""
-
-
-def source_digest() -> str:
-    """SHA-256 of the sources of :data:`STUDY_MODULES`: a ``forensics.json`` is current iff it records this digest."""
-    import hashlib
-    from pathlib import Path
-
-    h = hashlib.sha256()
-    here = Path(__file__).resolve().parent
-    for name in STUDY_MODULES:
-        h.update(name.encode())
-        h.update((here / f"{name}.py").read_bytes())
-    return h.hexdigest()
-
-
 def load_or_compute(path="figures/forensics.json", progress=None) -> dict:
-    """The forensics study from ``path`` if it is current, else computed afresh (about a minute).
+    """The forensics study from ``path`` if it is current, else computed afresh (about two minutes).
 
-    Current: it records this package's :func:`source_digest` and holds the whole
-    registry. The returned study carries ``"loaded": True`` or ``False``.
+    Current (:func:`replication.artefacts.current`): it records the package's source digest and
+    holds the whole registry. The returned study carries ``"loaded": True`` or ``False``.
     """
-    import json
-    from pathlib import Path
-
-    path = Path(path)
-    if path.is_file():
-        study = json.loads(path.read_text())
-        if study.get("source_digest") == source_digest() and [r["id"] for r in study.get("readings", [])] == [s.id for s in REGISTRY]:
-            return {**study, "loaded": True}
     from .pipeline import jsonable
 
-    with np.errstate(all="ignore"):
-        return {**jsonable(forensics(progress=progress)), "loaded": False}
+    def compute():
+        with np.errstate(all="ignore"):
+            return jsonable(forensics(progress=progress))
+
+    study, loaded = artefacts.load_or_compute(path, compute, lambda s: [r["id"] for r in s.get("readings", [])] == [spec.id for spec in REGISTRY])
+    return {**study, "loaded": loaded}

@@ -20,14 +20,15 @@ from . import published
 from .augmentation import augmented_plants
 from .design import BACKOFF, design_mjc, design_rc, design_sdh, jump_system
 from .deterministic import closed_loop_norm
+from .errors import ConfigError, InfeasibleError, SolverFailure, VerificationError
 from .markov import transition_probabilities
 from .parameters import MODES, Parameters
 from .plant import open_loop_poles
 from .simulation import duration_study
-from .stochastic import LEVEL_RTOL, comparison, stochastic_level
+from .stochastic import LEVEL_RTOL, stochastic_level
 from .verification import agreement, bracket
 
-__all__ = ["compute", "DESIGNS", "jsonable"]
+__all__ = ["compute", "replicate", "reading_results", "DESIGNS", "jsonable", "json_ready"]
 
 DESIGNS = ("RC", "SDH", "MJC")
 
@@ -99,11 +100,27 @@ def _level(level, what: str, row: str, checks: list, bounds: dict) -> float:
     return level.value
 
 
-def compute(params: Parameters, progress=print, printed_gain_simulations: bool = True) -> tuple[dict, dict]:
+FAILURES = (ConfigError, InfeasibleError, SolverFailure, VerificationError, ArithmeticError, np.linalg.LinAlgError, ValueError)
+"""What a model other than the Note's may provoke in a stage (recorded, with ``tolerate``)."""
+
+
+def compute(params: Parameters, progress=print, printed_gain_simulations: bool = True, tolerate: bool = False, durations=None) -> tuple[dict, dict]:
     """Run every section of the Note on ``params``.
 
-    ``printed_gain_simulations=False`` skips the duration study of the Note's
-    printed gains (not needed for the ledger).
+    Parameters
+    ----------
+    params : Parameters
+    progress : callable or None
+        Receives one line per stage.
+    printed_gain_simulations : bool
+        ``False`` skips the duration study of the Note's printed gains (not needed for the ledger).
+    tolerate : bool
+        Record a failing design, norm, level or simulation (in ``results["failures"]``, the value
+        replaced by the error's message) and go on, instead of raising: for the readings of the
+        forensics study, some of which are not models the designs can handle. The optima of the
+        designs that failed are then still bracketed (``results["gamma_opt"]``).
+    durations : sequence of float, optional
+        Deployment durations of the simulation study (default ``params.durations``).
 
     Returns
     -------
@@ -114,6 +131,17 @@ def compute(params: Parameters, progress=print, printed_gain_simulations: bool =
     """
     stage = _Stages(progress)
     checks: list = []
+    failures: dict = {}
+
+    def attempt(key, fn, *args):
+        if not tolerate:
+            return fn(*args)
+        try:
+            return fn(*args)
+        except FAILURES as exc:
+            failures[key] = f"{type(exc).__name__}: {exc}"
+            return None
+
     results: dict = {"parameters": asdict(params), "backoff": BACKOFF}
     with stage("plant and augmentation (II.B-C)"):
         plants = augmented_plants(params)
@@ -127,8 +155,10 @@ def compute(params: Parameters, progress=print, printed_gain_simulations: bool =
     designs, bounds = {}, {}
     for name, fn in (("RC", design_rc), ("SDH", design_sdh), ("MJC", design_mjc)):
         with stage(f"design {name} (IV)"):
-            designs[name] = fn(params, plants)
-            checks += designs[name].verification
+            d = attempt(f"designs.{name}", fn, params, plants)
+            if d is not None:
+                designs[name] = d
+                checks += d.verification
     for name, d in designs.items():
         for c in d.verification:
             if c["kind"] == "bracket":  # designs.<name>.gamma_opt[.<mode>] -> the ledger's gamma_opt.<name>[.<mode>]
@@ -136,21 +166,156 @@ def compute(params: Parameters, progress=print, printed_gain_simulations: bool =
     results["designs"] = {name: {"gamma_opt": d.gamma_opt, "gamma_lower": d.gamma_lower, "gamma_design": d.gamma_design, "K": {m: np.ravel(d.K[m]) for m in MODES}} for name, d in designs.items()}
     gains = {name: {m: np.ravel(d.K[m]) for m in MODES} for name, d in designs.items()}
     printed = {name: {m: np.array(published.PRINTED_GAINS[name][m]) for m in MODES} for name in DESIGNS}
+
+    def norms(by_design, prefix):
+        return {name: _fallback(attempt(f"{prefix}.{name}", _norms, plants, g, f"{prefix}.{name}", checks), failures, f"{prefix}.{name}") for name, g in by_design.items()}
+
+    def level(lev_fn, what, row):
+        lev = attempt(what, lev_fn)
+        return _fallback(None if lev is None else attempt(what, _level, lev, what, row, checks, bounds), failures, what)
+
     with stage("deterministic comparison (IV.A)"):
-        results["deterministic_hinf"] = {name: _norms(plants, gains[name], f"deterministic_hinf.{name}", checks) for name in DESIGNS}
-        printed_hinf = {name: _norms(plants, printed[name], f"published_gains.deterministic_hinf.{name}", checks) for name in DESIGNS}
+        results["deterministic_hinf"] = norms(gains, "deterministic_hinf")
+        printed_hinf = norms(printed, "published_gains.deterministic_hinf")
     with stage("stochastic comparison (IV.A)"):
         system = jump_system(params, plants)
         # the levels of the RC and MJC gains were certified by their syntheses; SDH's two gains meet here first
-        levels = {"RC": designs["RC"].synthesis.gains_level, "SDH": stochastic_level(system, [gains["SDH"][m] for m in MODES]), "MJC": designs["MJC"].synthesis.gains_level}
-        results["stochastic_level"] = {name: _level(levels[name], f"stochastic_level.{name}", f"level.{name}", checks, bounds) for name in DESIGNS}
-        printed_levels = comparison(system, {name: [printed[name][m] for m in MODES] for name in DESIGNS})
-        printed_level = {name: _level(printed_levels[name], f"published_gains.stochastic_level.{name}", f"audit.level.{name}", checks, bounds) for name in DESIGNS}
+        own = {name: (lambda d=d: d.synthesis.gains_level) for name, d in designs.items() if name != "SDH"}
+        if "SDH" in gains:
+            own["SDH"] = lambda: stochastic_level(system, [gains["SDH"][m] for m in MODES])
+        results["stochastic_level"] = {name: level(own[name], f"stochastic_level.{name}", f"level.{name}") for name in DESIGNS if name in own}
+        printed_level = {
+            name: level(lambda name=name: stochastic_level(system, [printed[name][m] for m in MODES]), f"published_gains.stochastic_level.{name}", f"audit.level.{name}") for name in DESIGNS
+        }
     results["published_gains"] = {"K": printed, "deterministic_hinf": printed_hinf, "stochastic_level": printed_level}
     with stage("simulations (IV.B)"):
-        results["simulation"] = {"durations": duration_study(params, gains), "nominal_duration": params.duration}
+        results["simulation"] = {"durations": _fallback(attempt("simulation", duration_study, params, gains, durations), failures, "simulation"), "nominal_duration": params.duration}
         if printed_gain_simulations:
-            results["published_gains"]["simulation"] = {"durations": duration_study(params, printed)}
+            results["published_gains"]["simulation"] = {
+                "durations": _fallback(attempt("published_gains.simulation", duration_study, params, printed, durations), failures, "published_gains.simulation")
+            }
+    if tolerate:
+        results["gamma_opt"] = _optima(plants, system, designs, attempt)
+        results["failures"] = failures
     results["verification"] = checks
     results["bounds"] = bounds
     return results, stage.times
+
+
+def _fallback(value, failures: dict, key: str):
+    """``value``, or the recorded failure's message in its place."""
+    return failures.get(key, "failed") if value is None else value
+
+
+def _optima(plants, system, designs: dict, attempt) -> dict:
+    """The four optimal levels, from the designs that went through, else bracketed alone (:func:`replication.mjls.optimal_level`)."""
+    from .mjls import JumpSystem, optimal_level
+
+    optima = {}
+    for pid, args in (
+        ("gamma_opt.RC", (system, True)),
+        ("gamma_opt.SDH.folded", (JumpSystem.from_plants([plants[0]], [[0.0]]), False)),
+        ("gamma_opt.SDH.open", (JumpSystem.from_plants([plants[1]], [[0.0]]), False)),
+        ("gamma_opt.MJC", (system, False)),
+    ):
+        name, *mode = pid.split(".")[1:]
+        if name in designs:  # the design bracketed this optimum already
+            g = designs[name].gamma_opt
+            optima[pid] = g[mode[0]] if mode else g
+            continue
+        opt = attempt(pid, lambda a=args: optimal_level(a[0], common=a[1], lmi6=False))
+        optima[pid] = None if opt is None else opt.gamma
+    return optima
+
+
+def json_ready(obj):
+    """``obj`` as JSON holds it: an infinite or NaN float as the string :func:`jsonable` writes.
+
+    A ledger row is built from the rounded results and keeps floats, ``inf``
+    included (the norm of an unstable loop: the Note's gains on a changed model).
+    """
+    if isinstance(obj, float) and not np.isfinite(obj):
+        return "nan" if obj != obj else ("inf" if obj > 0 else "-inf")
+    if isinstance(obj, dict):
+        return {k: json_ready(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [json_ready(v) for v in obj]
+    return obj
+
+
+READING_KEYS = ("designs", "deterministic_hinf", "stochastic_level", "published_gains", "verification", "simulation", "bounds")
+"""What ``results.json`` keeps of the computation under the reading of the second column."""
+
+
+def reading_results(params: Parameters) -> tuple[dict, float]:
+    """The results kept for the second ledger column (:data:`READING_KEYS`) and their ledger rows, with the seconds taken."""
+    from . import ledger
+
+    start = time.perf_counter()
+    results, _ = compute(params, progress=None)
+    results = jsonable(results)
+    keep = {k: results[k] for k in READING_KEYS}
+    keep["ledger"] = ledger.build_ledger(results)
+    return keep, time.perf_counter() - start
+
+
+def replicate(params: Parameters, progress=None, stage=None) -> tuple[dict, dict]:
+    """Everything ``results.json`` holds: the computation, both ledger columns, the reading, the summaries.
+
+    The one computation that ``replicate run``, ``replicate check --recompute`` and the book
+    share. The second column (the reading of :data:`replication.forensics.NOTE_READING`, which
+    reproduces the Note) is computed in a worker process, on the other core; an error or a
+    signal terminates it.
+
+    Parameters
+    ----------
+    params : Parameters
+    progress : callable, optional
+        Receives one line per stage (as :func:`compute`).
+    stage : callable, optional
+        ``stage(name)`` is called as the computation enters its parts (for error reports).
+
+    Returns
+    -------
+    results : dict
+        JSON-ready (infinite numbers as strings).
+    timings : dict
+        Seconds per stage.
+
+    Example
+    -------
+    >>> results, _ = replicate(default_parameters())          # doctest: +SKIP
+    >>> results["ledger_summary"]["results"]["reproduced"]    # doctest: +SKIP
+    4
+    """
+    from concurrent.futures import ProcessPoolExecutor
+
+    from . import interrupt, ledger
+    from .forensics import NOTE_READING, reading_spec
+
+    stage = stage or (lambda name: None)
+    spec = reading_spec(NOTE_READING)
+    stage("its first stage")
+    with interrupt.deferred():  # the pool's threads and worker block the signals the parent handles
+        pool = ProcessPoolExecutor(max_workers=1, initializer=interrupt.worker_init)
+        second = pool.submit(reading_results, spec.parameters(params))
+    try:
+        results, timings = compute(params, progress=progress)
+        stage(f"the second column (reading {NOTE_READING})")
+        reading, reading_time = second.result()
+    except BaseException:
+        interrupt.stop_children()
+        raise
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+    timings[f"second column: reading {NOTE_READING} (in parallel)"] = reading_time
+    if progress:
+        progress(f"[{len(timings):2d}] {'reading ' + NOTE_READING + ' (in parallel)':<34s} {reading_time:6.2f} s")
+    results = jsonable(results)
+    rows = ledger.add_reading_column(ledger.build_ledger(results), reading["ledger"], NOTE_READING)
+    results["ledger"] = rows
+    results["ledger_summary"] = ledger.summary(rows)
+    results["readings"] = {NOTE_READING: {"description": spec.description, "changes": spec.changes, **{k: v for k, v in reading.items() if k != "ledger"}}}
+    results["readings"][NOTE_READING]["ledger_summary"] = ledger.summary(rows, "reading_status")
+    interrupt.check()
+    return json_ready(results), timings

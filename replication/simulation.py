@@ -173,9 +173,10 @@ def metrics(params: Parameters, response: Response) -> dict:
     }
 
 
-def duration_study(params: Parameters, designs_gains: dict) -> dict:
-    """Metrics per design for every deployment duration of ``params.durations``.
+def duration_study(params: Parameters, designs_gains: dict, durations=None) -> dict:
+    """Metrics per design for every deployment duration (default ``params.durations``, s).
 
     Returns ``{design: {f"{T:g}": metrics}}``.
     """
-    return {name: {f"{T:g}": metrics(params, simulate(params, gains, duration=T)) for T in params.durations} for name, gains in designs_gains.items()}
+    durations = params.durations if durations is None else durations
+    return {name: {f"{T:g}": metrics(params, simulate(params, gains, duration=T)) for T in durations} for name, gains in designs_gains.items()}

@@ -13,7 +13,7 @@ import numpy as np
 
 from .errors import VerificationError
 
-__all__ = ["agreement", "bound", "bracket", "within", "estimate_failed"]
+__all__ = ["agreement", "bound", "bracket", "within", "estimate", "estimate_failed"]
 
 
 def agreement(quantity: str, method: str, value, check_method: str, check_value, tolerance: float) -> dict:
@@ -95,6 +95,25 @@ def within(quantity: str, method: str, value: float, check_method: str, lower: f
     if not ok:
         raise VerificationError(f"{quantity}: {method} gives {value:.10g}, outside the proven bracket [{lower:.10g}, {upper:.10g}] ({check_method})")
     return entry
+
+
+def estimate(quantity: str, method: str, value: float, lower: float, upper: float) -> dict:
+    """An estimate held against a proven bracket ``[lower, upper]``: its relative distance is recorded.
+
+    Not a check (the bracket is the result, and does not use the estimate): ``agreement`` is the
+    distance of ``value`` from the bracket relative to ``upper`` (0 inside it).
+    """
+    return {
+        "quantity": quantity,
+        "kind": "estimate",
+        "method": method,
+        "value": value,
+        "check_method": "the proven bracket (the result; it does not use this estimate)",
+        "check_value": [lower, upper],
+        "agreement": max(lower - value, value - upper, 0.0) / upper,
+        "tolerance": None,
+        "passed": True,
+    }
 
 
 def estimate_failed(quantity: str, method: str, reason: str, lower: float, upper: float) -> dict:

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from replication import forensics, published
+from replication import artefacts, forensics, published
 from replication.augmentation import augmented_plants
 from replication.parameters import READING_CHOICES, Parameters, Reading
 
@@ -66,7 +66,7 @@ def test_as_printed_does_not():
 
 
 def test_committed_study_is_current_and_names_the_note_reading():
-    assert STUDY["source_digest"] == forensics.source_digest(), "figures/forensics.json is stale: run `make forensics`"
+    assert STUDY["source_digest"] == artefacts.source_digest(), "figures/forensics.json is stale: run `make forensics`"
     assert [r["id"] for r in STUDY["readings"]] == [s.id for s in forensics.REGISTRY]
     assert STUDY["conclusion"]["reproducing"] == [forensics.NOTE_READING]
     fit = STUDY["fit"]

@@ -1,0 +1,74 @@
+"""Stored artefacts and whether they are current: one content digest for all of them.
+
+The forensics study (``figures/forensics.json``), the Monte Carlo study
+(``figures/montecarlo.json``), the sweeps and the book's per-build cache are
+expensive; each records the :func:`source_digest` of the package that computed
+it, and is current exactly when that digest is the package's now. The digest
+covers every source and data file of the package (any change invalidates every
+artefact: nothing depends on a hand-kept list of modules).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from collections.abc import Callable
+from pathlib import Path
+
+__all__ = ["DIGEST_KEY", "source_digest", "current", "load_or_compute"]
+
+DIGEST_KEY = "source_digest"
+"""The key under which an artefact records the digest of the package that computed it."""
+
+_SUFFIXES = (".py", ".json", ".toml")
+
+
+def source_digest() -> str:
+    """SHA-256 of every source and data file of the package (paths and contents, in sorted order).
+
+    Example
+    -------
+    >>> len(source_digest())
+    64
+    """
+    root = Path(__file__).resolve().parent
+    digest = hashlib.sha256()
+    for path in sorted(root.rglob("*")):
+        if path.suffix in _SUFFIXES and "__pycache__" not in path.parts and path.is_file():
+            digest.update(str(path.relative_to(root)).encode())
+            digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
+def current(path, accept: Callable[[dict], bool] | None = None) -> dict | None:
+    """The JSON artefact at ``path`` if it records the package's digest (and ``accept`` holds), else ``None``.
+
+    Parameters
+    ----------
+    path : str or Path
+    accept : callable, optional
+        A further test of the loaded object (e.g. that it covers the whole registry).
+    """
+    path = Path(path)
+    if not path.is_file():
+        return None
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError):
+        return None
+    if not isinstance(data, dict) or data.get(DIGEST_KEY) != source_digest():
+        return None
+    return data if accept is None or accept(data) else None
+
+
+def load_or_compute(path, compute: Callable[[], dict], accept: Callable[[dict], bool] | None = None) -> tuple[dict, bool]:
+    """``(artefact, loaded)``: the current artefact at ``path``, or ``compute()`` if there is none.
+
+    The computed object is returned as it is (with the digest recorded); it is not written: the
+    commands write artefacts, the book and the tests only read them.
+    """
+    found = current(path, accept)
+    if found is not None:
+        return found, True
+    data = compute()
+    return {**data, DIGEST_KEY: source_digest()}, False
