@@ -20,11 +20,10 @@ $(STAMP): requirements.lock pyproject.toml
 results: env
 	$(PY) -m replication run --out $(OUT)
 
-# The forensics study (~1 min): rerun whenever the package changes (tests check the digest).
-forensics: $(OUT)/forensics.json
-
-$(OUT)/forensics.json: $(STAMP) $(wildcard replication/*.py)
-	$(PY) -m replication forensics --out $(OUT)
+# The forensics study (~2 min): recomputed only when the file does not record the package's source
+# digest (replication.artefacts; the tests check it).
+forensics: env
+	$(PY) -m replication forensics --out $(OUT) --if-stale
 
 # Monte Carlo over the Markov chain (10,000 paths, ~40 s).
 montecarlo: $(OUT)/montecarlo.json

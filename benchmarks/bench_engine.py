@@ -36,7 +36,7 @@ import numpy as np  # noqa: E402
 from replication.augmentation import AugmentedPlant, augmented_plants  # noqa: E402
 from replication.design import jump_system  # noqa: E402
 from replication.mjls import JumpSystem, optimal_level, synthesize  # noqa: E402
-from replication.mjls.provers import EPSILONS, coordinates, prove_lower, walk  # noqa: E402
+from replication.mjls.provers import coordinates, prove_lower, prove_upper_by_newton, walk  # noqa: E402
 from replication.mjls.synthesis import hinf_solver  # noqa: E402
 from replication.numerics import certificates as cert  # noqa: E402
 from replication.numerics.newton import stabilizing_lqr  # noqa: E402
@@ -72,13 +72,7 @@ def row(system: JumpSystem, repeat: int, lmi6_Q) -> dict:
     g = frame.boundary * (1 + 1e-6)
 
     def upper():  # as the engine does it: the strictness ladder, then the exact check
-        for eps in EPSILONS:
-            r = frame.solve(g, frame.nearest(g), eps)
-            if r.X is not None:
-                proof = cert.upper_proof(system.modes, system.Q, make.gains(frame.T, r.X), r.X, g, "bench", frame.T)
-                if proof is not None:
-                    return proof
-        return None
+        return prove_upper_by_newton(frame, g, lambda X, eps: cert.upper_proof(system.modes, system.Q, make.gains(frame.T, X), X, g, "bench", frame.T))
 
     t_up, up = timed(upper, repeat)
     family = cert.mode_dependent(system.Q)

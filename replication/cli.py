@@ -47,7 +47,7 @@ import warnings
 from contextlib import contextmanager
 from pathlib import Path
 
-from . import interrupt
+from . import artefacts, interrupt
 from .errors import EXIT_BAD_INPUT, EXIT_CHECK_FAILED, ConfigError, failure_context, print_error, report
 
 __all__ = ["main", "CommandLineParser", "OUTPUTS", "RESULTS_MAX_BYTES"]
@@ -165,6 +165,9 @@ def _forensics(args) -> int:
 
     params = validate_physical(default_parameters())
     registry = REGISTRY if args.only is None else tuple(reading_spec(r.strip()) for r in args.only.split(","))
+    if args.if_stale and artefacts.current(out / "forensics.json", lambda s: [r["id"] for r in s.get("readings", [])] == [spec.id for spec in registry]) is not None:
+        print(f"{out / 'forensics.json'} is current (it records this package's source digest): nothing to do")
+        return 0
     start = time.perf_counter()
     with failure_context("forensics", _advice(params)), np.errstate(all="ignore"):
         study = jsonable(forensics(progress=lambda line: print(line, flush=True), workers=workers, registry=registry))
@@ -286,6 +289,7 @@ def build_parser() -> CommandLineParser:
     fx.add_argument("--out", default="figures", help="output directory (default: figures)")
     fx.add_argument("--workers", type=int, default=2, help="processes for the readings (default: 2)")
     fx.add_argument("--only", default=None, help="comma-separated reading ids (default: the whole registry)")
+    fx.add_argument("--if-stale", action="store_true", help="do nothing if --out holds a current forensics.json (same source digest, same readings)")
     from . import montecarlo, sweeps
 
     montecarlo.add_parser(sub)

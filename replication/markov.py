@@ -12,55 +12,87 @@ from scipy.linalg import block_diag, expm
 
 from .errors import ConfigError
 
-__all__ = ["validate_rate_matrix", "transition_probabilities", "mean_square_stability_matrix", "is_mean_square_stable"]
+__all__ = ["validate_generator", "validate_rate_matrix", "transition_probabilities", "mean_square_stability_matrix", "is_mean_square_stable"]
 
-ROW_SUM_TOL = 1e-12
+ROW_SUM_RTOL = 1e-12
+"""A row of ``Q`` sums to zero within this fraction of its largest entry."""
 
 
-def validate_rate_matrix(Q) -> np.ndarray:
-    """Check a transition rate matrix and return it as a float array.
+def validate_generator(Q, name: str = "Q") -> np.ndarray:
+    """Check a rate (generator) matrix of a continuous-time Markov chain; return it as floats.
 
     Parameters
     ----------
     Q : array_like, shape (N, N)
-        Rates, 1/s: ``q_ij`` (i != j) is the rate of a jump from mode i to
-        mode j; ``q_ii = -sum_{j != i} q_ij``.
+        ``q_ij >= 0`` (i != j) the rate of a jump from mode i to mode j, 1/s; rows sum to
+        zero. Absorbing modes (zero rows) are allowed; ``[[0]]`` is one mode.
+    name : str
+        The name used in error messages.
 
     Returns
     -------
-    numpy.ndarray
-        ``Q`` as a float array.
+    numpy.ndarray, shape (N, N)
 
     Raises
     ------
     ConfigError
-        Named ``Q``: wrong shape, non-finite entry, negative off-diagonal
-        rate, ``q_ii >= 0`` (the Note requires ``q_ii < 0``) or a row whose
-        sum is not zero.
+        Naming ``name``: not a finite square matrix, a negative rate, or a row that does
+        not sum to zero.
+
+    Example
+    -------
+    >>> validate_generator([[-1.0, 1.0], [0.01, -0.01]]).shape
+    (2, 2)
     """
     try:
-        Qa = np.asarray(Q, dtype=float)
+        Qa = np.array(Q, dtype=float)
     except (TypeError, ValueError):
-        raise ConfigError(f"Q: must be a square matrix of numbers, got {Q!r}") from None
-    if Qa.ndim != 2 or Qa.shape[0] != Qa.shape[1] or Qa.shape[0] < 2:
-        raise ConfigError(f"Q: must be a square matrix of at least 2 modes, got shape {Qa.shape}")
-    if Qa.shape[0] != 2:
-        raise ConfigError(f"Q: the wing has two states, so Q must be 2 x 2, got shape {Qa.shape}")
+        raise ConfigError(f"{name}: must be a square matrix of numbers") from None
+    if Qa.ndim != 2 or Qa.shape[0] != Qa.shape[1] or Qa.shape[0] < 1:
+        raise ConfigError(f"{name}: must be a square (N, N) matrix, got shape {Qa.shape}")
     if not np.all(np.isfinite(Qa)):
-        raise ConfigError("Q: entries must be finite")
+        raise ConfigError(f"{name}: entries must be finite")
     off = Qa - np.diag(np.diag(Qa))
     if np.any(off < 0):
         i, j = np.argwhere(off < 0)[0]
-        raise ConfigError(f"Q: off-diagonal rate q_{i + 1}{j + 1} = {Qa[i, j]} is negative")
+        raise ConfigError(f"{name}: the rate q_{i + 1}{j + 1} = {Qa[i, j]:g} is negative (rates from one mode to another are >= 0)")
+    sums = Qa.sum(axis=1)
+    scale = np.maximum(np.abs(Qa).max(axis=1), 1e-300)
+    bad = np.abs(sums) > ROW_SUM_RTOL * scale
+    if np.any(bad):
+        i = int(np.argmax(bad))
+        raise ConfigError(f"{name}: row {i + 1} sums to {sums[i]:.6g}, not zero (q_ii = -sum of the other rates of the row)")
+    Qa.setflags(write=False)
+    return Qa
+
+
+def validate_rate_matrix(Q) -> np.ndarray:
+    """Check the wing's rate matrix (Sec. III) and return it as a float array.
+
+    A rate matrix (:func:`validate_generator`) of the Note's two wing states with ``q_ii < 0``,
+    as Sec. III requires.
+
+    Parameters
+    ----------
+    Q : array_like, shape (2, 2)
+        Rates, 1/s.
+
+    Returns
+    -------
+    numpy.ndarray
+
+    Raises
+    ------
+    ConfigError
+        Named ``Q``.
+    """
+    Qa = validate_generator(Q)
+    if Qa.shape[0] != 2:
+        raise ConfigError(f"Q: the wing has two states, so Q must be 2 x 2, got shape {Qa.shape}")
     if np.any(np.diag(Qa) >= 0):
         i = int(np.argmax(np.diag(Qa) >= 0))
         raise ConfigError(f"Q: q_{i + 1}{i + 1} = {Qa[i, i]} must be negative (Sec. III requires q_ii < 0)")
-    sums = Qa.sum(axis=1)
-    scale = np.abs(Qa).max(axis=1)
-    if np.any(np.abs(sums) > ROW_SUM_TOL * np.maximum(scale, 1.0)):
-        i = int(np.argmax(np.abs(sums)))
-        raise ConfigError(f"Q: row {i + 1} sums to {sums[i]:.6g}, not zero")
-    return Qa
+    return np.array(Qa)
 
 
 def transition_probabilities(Q, t) -> np.ndarray:

@@ -16,7 +16,7 @@ import numpy as np
 from ..numerics import certificates as cert
 from ..numerics.newton import continuation, coupled_lyapunov, mean_square_abscissa, newton
 from .bracket import RTOL, BracketError, bracket
-from .provers import EPSILONS, coordinates, prove_lower, prove_upper_by_lmi, walk
+from .provers import coordinates, prove_lower, prove_upper_by_lmi, prove_upper_by_newton, walk
 from .system import JumpSystem
 
 __all__ = ["Level", "attenuation_level", "brl_solver", "brl_riccati"]
@@ -169,15 +169,10 @@ def attenuation_level(system: JumpSystem, gains, rtol: float = RTOL, strict: boo
         return None if frame is None else (frame.T, frame.nearest(g))
 
     def prove_upper(g):
-        if frame is not None:
-            for eps in EPSILONS:
-                r = frame.solve(g, frame.nearest(g), eps)
-                if r.X is not None:
-                    frame.solutions.append((g, r.X))
-                    found = cert.upper_proof(raw, Q, K, r.X, g, f"Newton on the bounded-real Riccati equations (C^T C + {eps:.0e} X)", frame.T)
-                    if found is not None:
-                        return found
-        return prove_upper_by_lmi(raw, family, g, coordinates(closed, near(g)), closed, K)
+        def certify(X, eps):
+            return cert.upper_proof(raw, Q, K, X, g, f"Newton on the bounded-real Riccati equations (C^T C + {eps:.0e} X)", frame.T)
+
+        return prove_upper_by_newton(frame, g, certify) or prove_upper_by_lmi(raw, family, g, coordinates(closed, near(g)), closed, K)
 
     def lower(g):
         return prove_lower(raw, family, g, coordinates(closed, near(g)), closed, K)

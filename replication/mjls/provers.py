@@ -19,7 +19,7 @@ from ..numerics.candidates import farkas_candidate, preconditioner, yw_candidate
 from ..numerics.newton import NewtonResult, continuation
 from ..sdp import MULTIPRECISION, multiprecision_available, state_scaling
 
-__all__ = ["coordinates", "prove_upper_by_lmi", "prove_lower", "Frame", "walk", "EPSILONS"]
+__all__ = ["coordinates", "prove_upper_by_lmi", "prove_upper_by_newton", "prove_lower", "Frame", "walk", "EPSILONS"]
 
 EPSILONS = (1e-9, 1e-7, 1e-5)
 """Strictness of a Riccati certificate, tried in turn: the equation is solved with ``C^T C + eps X_0``
@@ -111,6 +111,24 @@ def prove_lower(raw, family, g: float, coords, lmi_modes=None, gains=None) -> ce
             return None
         if Z is not None:
             return cert.lower_proof(raw, family, g, Z, f"dual SDP ({MULTIPRECISION}, multiprecision)", suggested, gains)
+    return None
+
+
+def prove_upper_by_newton(frame, g: float, certify) -> cert.UpperProof | None:
+    """An upper proof at ``g`` from Newton's method in ``frame``: each strictness of :data:`EPSILONS` in turn.
+
+    ``certify(X, eps)`` turns a solution (coordinates ``frame.T``) into a checked proof or ``None``.
+    Every solution found is kept in ``frame.solutions`` (warm starts for later levels).
+    """
+    if frame is None:
+        return None
+    for eps in EPSILONS:
+        r = frame.solve(g, frame.nearest(g), eps)
+        if r.X is not None:
+            frame.solutions.append((g, r.X))
+            found = certify(r.X, eps)
+            if found is not None:
+                return found
     return None
 
 

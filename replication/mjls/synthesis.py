@@ -26,7 +26,7 @@ from ..sdp import state_scaling
 from ..theorem import solve_lmi6
 from .analysis import Level, attenuation_level
 from .bracket import RTOL, bracket
-from .provers import EPSILONS, coordinates, prove_lower, prove_upper_by_lmi, walk
+from .provers import coordinates, prove_lower, prove_upper_by_lmi, prove_upper_by_newton, walk
 from .system import JumpSystem
 
 __all__ = ["Synthesis", "synthesize", "Optimum", "optimal_level", "FACTOR", "stabilizability"]
@@ -263,15 +263,10 @@ def _mode_dependent_route(system: JumpSystem, rtol: float, lmi6: bool):
         return None if frame is None else (frame.T, frame.nearest(g))
 
     def prove_upper(g):
-        if frame is not None:
-            for eps in EPSILONS:
-                r = frame.solve(g, frame.nearest(g), eps)
-                if r.X is not None:
-                    frame.solutions.append((g, r.X))
-                    found = cert.upper_proof(raw, Q, make.gains(frame.T, r.X), r.X, g, f"Newton on the coupled Riccati equations (C^T C + {eps:.0e} X), central gains of LMI (5)", frame.T)
-                    if found is not None:
-                        return found
-        return prove_upper_by_lmi(raw, family, g, coordinates(raw, near(g)))
+        def certify(X, eps):
+            return cert.upper_proof(raw, Q, make.gains(frame.T, X), X, g, f"Newton on the coupled Riccati equations (C^T C + {eps:.0e} X), central gains of LMI (5)", frame.T)
+
+        return prove_upper_by_newton(frame, g, certify) or prove_upper_by_lmi(raw, family, g, coordinates(raw, near(g)))
 
     def lower(g):
         return prove_lower(raw, family, g, coordinates(raw, near(g)))

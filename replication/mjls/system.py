@@ -15,12 +15,9 @@ import control
 import numpy as np
 
 from ..errors import ConfigError
+from ..markov import validate_generator
 
 __all__ = ["JumpSystem", "Mode", "validate_generator"]
-
-ROW_SUM_RTOL = 1e-12
-"""A row of ``Q`` sums to zero within this fraction of its largest entry."""
-
 
 class Mode(NamedTuple):
     """The matrices of one mode of Eq. (1) (the Note writes ``L`` for ``C``)."""
@@ -35,54 +32,6 @@ class Mode(NamedTuple):
     """(p, n) performance output matrix."""
     D: np.ndarray
     """(p, m) control feedthrough to the performance output."""
-
-
-def validate_generator(Q, name: str = "Q") -> np.ndarray:
-    """Check a rate (generator) matrix of a continuous-time Markov chain; return it as floats.
-
-    Parameters
-    ----------
-    Q : array_like, shape (N, N)
-        ``q_ij >= 0`` (i != j) the rate of a jump from mode i to mode j, 1/s; rows sum to
-        zero. Absorbing modes (zero rows) are allowed; ``[[0]]`` is one mode.
-    name : str
-        The name used in error messages.
-
-    Returns
-    -------
-    numpy.ndarray, shape (N, N)
-
-    Raises
-    ------
-    ConfigError
-        Naming ``name``: not a finite square matrix, a negative rate, or a row that does
-        not sum to zero.
-
-    Example
-    -------
-    >>> validate_generator([[-1.0, 1.0], [0.01, -0.01]]).shape
-    (2, 2)
-    """
-    try:
-        Qa = np.array(Q, dtype=float)
-    except (TypeError, ValueError):
-        raise ConfigError(f"{name}: must be a square matrix of numbers") from None
-    if Qa.ndim != 2 or Qa.shape[0] != Qa.shape[1] or Qa.shape[0] < 1:
-        raise ConfigError(f"{name}: must be a square (N, N) matrix, got shape {Qa.shape}")
-    if not np.all(np.isfinite(Qa)):
-        raise ConfigError(f"{name}: entries must be finite")
-    off = Qa - np.diag(np.diag(Qa))
-    if np.any(off < 0):
-        i, j = np.argwhere(off < 0)[0]
-        raise ConfigError(f"{name}: the rate q_{i + 1}{j + 1} = {Qa[i, j]:g} is negative (rates from one mode to another are >= 0)")
-    sums = Qa.sum(axis=1)
-    scale = np.maximum(np.abs(Qa).max(axis=1), 1e-300)
-    bad = np.abs(sums) > ROW_SUM_RTOL * scale
-    if np.any(bad):
-        i = int(np.argmax(bad))
-        raise ConfigError(f"{name}: row {i + 1} sums to {sums[i]:.6g}, not zero (q_ii = -sum of the other rates of the row)")
-    Qa.setflags(write=False)
-    return Qa
 
 
 def _per_mode(value, N: int, name: str, rows: int | None, cols: int | None) -> tuple:

@@ -42,7 +42,9 @@ from collections.abc import Callable, Sequence
 from typing import NamedTuple
 
 import numpy as np
-from scipy.linalg import block_diag, solve_continuous_are, solve_continuous_lyapunov
+from scipy.linalg import solve_continuous_are, solve_continuous_lyapunov
+
+from ..markov import mean_square_stability_matrix
 
 __all__ = [
     "mean_square_abscissa",
@@ -89,9 +91,7 @@ def mean_square_abscissa(F: Sequence[np.ndarray], Q: np.ndarray) -> float:
     >>> mean_square_abscissa([-np.eye(2)], np.zeros((1, 1)))
     -2.0
     """
-    n = F[0].shape[0]
-    gen = block_diag(*[np.kron(np.eye(n), Fi) + np.kron(Fi, np.eye(n)) for Fi in F]) + np.kron(np.asarray(Q, dtype=float).T, np.eye(n * n))
-    return float(np.max(np.linalg.eigvals(gen).real))
+    return float(np.max(np.linalg.eigvals(mean_square_stability_matrix(F, Q)).real))
 
 
 def coupled_lyapunov(F: Sequence[np.ndarray], Q: np.ndarray, rhs: Sequence[np.ndarray]) -> list[np.ndarray]:
