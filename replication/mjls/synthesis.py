@@ -34,6 +34,11 @@ __all__ = ["Synthesis", "synthesize", "Optimum", "optimal_level", "FACTOR", "sta
 FACTOR = 1.01
 """Default ``gamma_design / gamma``: gains at the optimum blow up, so they are designed slightly above."""
 
+LQR_RTOL = 1e-8
+"""Residual to which the regulator solution is computed: it only starts the continuation in gamma,
+whose every step converges by its own residual (measured: Kleinman's iteration from an LMI gain can
+stall at 6e-11, above the default 1e-11)."""
+
 
 class Synthesis(NamedTuple):
     """An optimal level between two proofs, and gains designed above it.
@@ -252,7 +257,7 @@ def _mode_dependent_route(system: JumpSystem, rtol: float, lmi6: bool):
     Q = system.Q
     raw = system.modes
     make = hinf_solver(modes, F, Q)
-    lqr = stabilizing_lqr([m.A for m in modes], [m.B for m in modes], [m.D.T @ m.D for m in modes], [m.C.T @ m.C for m in modes], Q)
+    lqr = stabilizing_lqr([m.A for m in modes], [m.B for m in modes], [m.D.T @ m.D for m in modes], [m.C.T @ m.C for m in modes], Q, rtol=LQR_RTOL)
     if lqr.X is None:
         lqr = _lqr_from_lmi(system, modes, F, lqr.reason)
     G_X = max(float(np.max(np.linalg.eigvalsh(m.G.T @ x @ m.G))) for m, x in zip(modes, lqr.X))
@@ -318,7 +323,7 @@ def _lqr_from_lmi(system: JumpSystem, modes, F, reason: str):
     P = [m.C.T @ m.C + k.T @ (m.D.T @ m.D) @ k for m, k in zip(modes, K0)]
     X0 = coupled_lyapunov(A, system.Q, [-p for p in P])
     S = [-m.B @ np.linalg.solve(m.D.T @ m.D, m.B.T) for m in modes]
-    r = newton([m.A for m in modes], S, [m.C.T @ m.C for m in modes], system.Q, X0)
+    r = newton([m.A for m in modes], S, [m.C.T @ m.C for m in modes], system.Q, X0, rtol=LQR_RTOL)
     if r.X is None:
         raise SolverFailure(f"system: Kleinman's iteration from the stabilizing gain of the (Y, W) LMIs does not converge ({r.reason})")
     return r

@@ -257,7 +257,7 @@ def newton(A, S, P, Q, X0, rtol: float = RTOL, max_steps: int = MAX_STEPS) -> Ne
     return NewtonResult(X, steps, residual, abscissa, "")
 
 
-def stabilizing_lqr(A, B, R, P, Q, sweeps: int = 200) -> NewtonResult:
+def stabilizing_lqr(A, B, R, P, Q, sweeps: int = 200, rtol: float = RTOL) -> NewtonResult:
     """Stabilizing solution of the coupled regulator equations (``S_i = -B_i R_i^-1 B_i^T``).
 
     A mean-square stabilizing start is found by the Lyapunov-type iteration of Gajic and
@@ -273,6 +273,8 @@ def stabilizing_lqr(A, B, R, P, Q, sweeps: int = 200) -> NewtonResult:
         Rate matrix, 1/s.
     sweeps : int
         Iterations of the Lyapunov-type iteration before giving up.
+    rtol : float
+        Residual declaring Newton's convergence (:func:`newton`).
 
     Returns
     -------
@@ -294,7 +296,7 @@ def stabilizing_lqr(A, B, R, P, Q, sweeps: int = 200) -> NewtonResult:
                 return NewtonResult(None, sweep, float("nan"), float("nan"), f"mode {i + 1}: regulator Riccati equation has no stabilizing solution ({exc})")
         X = new
         if mean_square_abscissa([A[i] + S[i] @ X[i] for i in range(N)], Qa) < 0:
-            return newton(A, S, P, Qa, X)
+            return newton(A, S, P, Qa, X, rtol=rtol)
     return NewtonResult(None, sweeps, float("nan"), float("nan"), f"no mean-square stabilizing gain after {sweeps} sweeps")
 
 
