@@ -18,11 +18,19 @@ runs with SIGINT and SIGTERM held (:func:`replication.interrupt.deferred`),
 so a signal either arrives before it (and the old set stays) or after it
 (and the command has finished). Not covered: a SIGKILL or a power loss
 during the switch, which leave the old set in ``--out/.replicate-*/old``.
+
+:func:`write_atomic` writes one file as one step (a temporary file beside
+it, then a rename), :func:`write_json` a JSON file in the package's format
+(:func:`json_text`): every result file of the package and of its benchmarks
+is written through them.
 """
 
 from __future__ import annotations
 
+import contextlib
+import json
 import os
+import secrets
 import shutil
 import tempfile
 from collections.abc import Iterable
@@ -32,7 +40,7 @@ from pathlib import Path
 from . import interrupt
 from .errors import ConfigError
 
-__all__ = ["WORK_PREFIX", "read_text", "check_out_dir", "output_set"]
+__all__ = ["WORK_PREFIX", "read_text", "check_out_dir", "output_set", "json_text", "write_atomic", "write_json"]
 
 WORK_PREFIX = ".replicate-"
 """Prefix of the hidden work directory inside ``--out``."""
@@ -71,6 +79,78 @@ def read_text(path, limit: int, what: str) -> str:
         return data.decode("utf-8").removeprefix("\ufeff")
     except UnicodeDecodeError as exc:
         raise ConfigError(f"{text}: the {what} is not UTF-8 text (byte {exc.start}: {exc.reason})") from None
+
+
+def json_text(obj, allow_nan: bool = False) -> str:
+    """``obj`` as the package writes JSON: indented by one, keys sorted, a final newline.
+
+    Parameters
+    ----------
+    obj : JSON-ready object
+    allow_nan : bool
+        Write ``NaN`` and ``Infinity`` (not JSON) instead of refusing them; the
+        package's results refuse them (:func:`replication.pipeline.jsonable` writes
+        them as strings), the benchmark tables accept them.
+
+    Raises
+    ------
+    ValueError
+        A NaN or infinite float and ``allow_nan`` false.
+    """
+    return json.dumps(obj, indent=1, sort_keys=True, allow_nan=allow_nan) + "\n"
+
+
+def write_atomic(path, data: str | bytes) -> Path:
+    """Write ``data`` (text as UTF-8, or bytes) to the file ``path`` as one step; return the path.
+
+    The data go to a temporary file in the same directory, are flushed to disk,
+    and the temporary file is renamed over ``path`` (:func:`os.replace`): a reader
+    sees the old file or the new one, never a part of it. On any error or
+    interruption the temporary file is removed and ``path`` is as it was. The new
+    file has the permissions a plain ``open`` gives (``0o666`` less the umask).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file; its directory must exist.
+    data : str or bytes
+
+    Returns
+    -------
+    pathlib.Path
+    """
+    path = Path(path)
+    raw = data.encode("utf-8") if isinstance(data, str) else bytes(data)
+    tmp = path.with_name(f"{WORK_PREFIX}{path.name}-{secrets.token_hex(4)}.tmp")
+    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+    try:
+        with open(fd, "wb") as fh:
+            fh.write(raw)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def write_json(path, obj, allow_nan: bool = False) -> Path:
+    """Write ``obj`` to ``path`` as :func:`json_text` gives it, as one step (:func:`write_atomic`).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+    obj : JSON-ready object
+    allow_nan : bool
+        As :func:`json_text`.
+
+    Returns
+    -------
+    pathlib.Path
+    """
+    return write_atomic(path, json_text(obj, allow_nan))
 
 
 def _existing_ancestor(path: Path) -> Path:

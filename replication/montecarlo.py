@@ -41,11 +41,8 @@ What is computed
 from __future__ import annotations
 
 import argparse
-import json
 import math
-import os
 import sys
-import tempfile
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -58,6 +55,7 @@ from .augmentation import DEG, AugmentedPlant, augmented_plant, augmented_plants
 from .budget import check_size
 from .deterministic import closed_loop_norm
 from .errors import ConfigError, VerificationError, report
+from .files import write_json
 from .markov import validate_rate_matrix
 from .mjls import JumpSystem, attenuation_level
 from .mjls.analysis import brl_riccati
@@ -1789,7 +1787,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def main(args) -> int:
-    """Run :func:`montecarlo` for parsed ``args`` and write ``DIR/montecarlo.json`` atomically.
+    """Run :func:`montecarlo` for parsed ``args`` and write ``DIR/montecarlo.json`` as one step (:func:`replication.files.write_json`).
 
     Exit status: 0 success, 2 bad input (one line on stderr naming the
     parameter), 3 a verification failed.
@@ -1810,14 +1808,7 @@ def _main(args) -> int:
     start = time.perf_counter()
     result = montecarlo(params, paths=args.paths, seed=args.seed, horizon=getattr(args, "horizon", DEFAULT_HORIZON), step=getattr(args, "step", DEFAULT_STEP), progress=bar)
     out.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=".montecarlo-", suffix=".json", dir=out)
-    try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(json.dumps(result, indent=1, sort_keys=True, allow_nan=False) + "\n")
-        Path(tmp).replace(out / "montecarlo.json")
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    write_json(out / "montecarlo.json", result)
     import matplotlib
 
     matplotlib.use("Agg")

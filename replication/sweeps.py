@@ -101,7 +101,6 @@ agree under ``gamma(beta / c, rho) = gamma(beta, c rho) / c`` to 4e-6.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import os
 import sys
@@ -119,6 +118,7 @@ import scipy.sparse as sp
 from .augmentation import AugmentedPlant, augmented_plants, control_weight
 from .budget import check_size, check_workers
 from .errors import ConfigError, InfeasibleError, SolverFailure
+from .files import write_json
 from .mjls import JumpSystem, optimal_level
 from .parameters import MODES, Parameters, default_parameters
 from .riccati import sdh_riccati_gamma
@@ -1016,10 +1016,6 @@ class _Bar:
         self.stream.flush()
 
 
-def _dump(obj) -> str:
-    return json.dumps(obj, indent=1, sort_keys=True, allow_nan=False) + "\n"
-
-
 def figure(result: dict):
     """The sweep as a figure: ``gamma_opt`` of each design against the parameter (log-log).
 
@@ -1102,16 +1098,7 @@ def main(args) -> int:
     elapsed = time.perf_counter() - start
     out.mkdir(parents=True, exist_ok=True)
     stem = out / f"sweep-{args.param}"
-    fd, tmp = tempfile.mkstemp(prefix=f".sweep-{args.param}-", suffix=".json", dir=out)
-    try:
-        umask = os.umask(0)
-        os.umask(umask)
-        os.fchmod(fd, 0o666 & ~umask)  # mkstemp's 0600 is for the temporary file, not for the result
-        with open(fd, "w") as fh:
-            fh.write(_dump(result))
-        Path(tmp).replace(stem.with_suffix(".json"))
-    finally:
-        Path(tmp).unlink(missing_ok=True)
+    write_json(stem.with_suffix(".json"), result)
     from .figures import save
 
     tmp_stem = Path(tempfile.mkdtemp(prefix=f".sweep-{args.param}-", dir=out))
