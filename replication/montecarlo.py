@@ -42,7 +42,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -60,6 +59,7 @@ from .markov import validate_rate_matrix
 from .mjls import JumpSystem, attenuation_level
 from .mjls.analysis import brl_riccati
 from .parameters import MODES, Parameters, load_config
+from .progress import ProgressBar
 from .simulation import STEP as SIMULATION_STEP
 from .simulation import WINDOW_SUBSTEPS, deployment_fraction, exogenous_input, initial_state
 from .theorem import as_gain, closed_loop
@@ -1573,30 +1573,6 @@ def _quantiles(values) -> dict:
 # everything
 
 
-class ProgressBar:
-    """A minimal progress bar on stderr: ``label [#####.....]  50%``, redrawn with ``\\r``.
-
-    Call it with ``(label, fraction)``; a fraction of 1 ends the line.
-    """
-
-    def __init__(self, stream=None, width: int = 30):
-        self.stream = sys.stderr if stream is None else stream
-        self.width = width
-        self._last = None
-
-    def __call__(self, label: str, fraction: float) -> None:
-        fraction = min(max(float(fraction), 0.0), 1.0)
-        key = (label, int(fraction * 100))
-        if key == self._last:
-            return
-        self._last = key
-        filled = int(round(fraction * self.width))
-        self.stream.write(f"\r{label:<34s} [{'#' * filled}{'.' * (self.width - filled)}] {100 * fraction:5.1f}%")
-        if fraction >= 1.0:
-            self.stream.write("\n")
-        self.stream.flush()
-
-
 def _generator_for(seed_seq: np.random.SeedSequence) -> np.random.Generator:
     return np.random.Generator(np.random.PCG64(seed_seq))
 
@@ -1630,7 +1606,7 @@ def montecarlo(
     horizon, step : float
         Horizon and grid step of the energy-gain runs, s.
     progress : callable, optional
-        ``progress(label, fraction)``, e.g. a :class:`ProgressBar`.
+        ``progress(label, fraction)``, e.g. a :class:`replication.progress.ProgressBar`.
     eps : float, optional
         Margin of the worst-case feedback; default per design, :func:`choose_eps`.
     designs : dict, optional

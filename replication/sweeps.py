@@ -103,7 +103,6 @@ from __future__ import annotations
 import argparse
 import math
 import os
-import sys
 import tempfile
 import time
 from collections.abc import Callable, Sequence
@@ -121,6 +120,7 @@ from .errors import ConfigError, InfeasibleError, SolverFailure
 from .files import write_json
 from .mjls import JumpSystem, optimal_level
 from .parameters import MODES, Parameters, default_parameters
+from .progress import CountBar
 from .riccati import sdh_riccati_gamma
 from .sdp import MARGIN, MARGIN_LADDER, check_symmetric, scale_plant, solve_with_margins, state_scaling, strictly_negative
 from .theorem import TheoremSolution, coupling_pairs, lmi6_blocks, null_space_bases, solution_from_values, solve_lmi6
@@ -1003,19 +1003,6 @@ def _int_arg(name: str, text, least: int) -> int:
     return value
 
 
-class _Bar:
-    """A one-line progress bar on stderr."""
-
-    def __init__(self, label: str, stream=None, width: int = 30):
-        self.label, self.stream, self.width, self.start = label, stream or sys.stderr, width, time.perf_counter()
-
-    def __call__(self, done: int, total: int) -> None:
-        filled = int(round(self.width * done / max(total, 1)))
-        end = "\n" if done >= total else ""
-        self.stream.write(f"\r{self.label} [{'#' * filled}{'.' * (self.width - filled)}] {done}/{total} points {time.perf_counter() - self.start:6.1f} s{end}")
-        self.stream.flush()
-
-
 def figure(result: dict):
     """The sweep as a figure: ``gamma_opt`` of each design against the parameter (log-log).
 
@@ -1094,7 +1081,7 @@ def main(args) -> int:
 
     matplotlib.use("Agg")
     start = time.perf_counter()
-    result = sweep(args.param, grid(args.param, points), base=base, backend=args.backend, scheduler=args.scheduler, n_jobs=jobs, progress=_Bar(f"sweep {args.param}"))
+    result = sweep(args.param, grid(args.param, points), base=base, backend=args.backend, scheduler=args.scheduler, n_jobs=jobs, progress=CountBar(f"sweep {args.param}"))
     elapsed = time.perf_counter() - start
     out.mkdir(parents=True, exist_ok=True)
     stem = out / f"sweep-{args.param}"
