@@ -1712,25 +1712,6 @@ def montecarlo(
 # command line
 
 
-def figure(result: dict):
-    """The energy-gain estimates (two standard errors) against the lemma's levels, per design."""
-    import matplotlib.pyplot as plt
-
-    names = [n for n in ("RC", "SDH", "MJC") if n in result["designs"]]
-    d = result["designs"]
-    fig, ax = plt.subplots(figsize=(5.5, 3.5))
-    x = np.arange(len(names))
-    ax.bar(x - 0.2, [d[n]["bound"] for n in names], 0.4, color="0.8", edgecolor="k", label="lemma's level (bound)")
-    ax.bar(x + 0.2, [d[n]["estimate"] for n in names], 0.4, yerr=[2 * d[n]["standard_error"] for n in names], color="0.45", edgecolor="k", capsize=4, label="Monte Carlo estimate (2 SE)")
-    ax.set_xticks(x, names)
-    ax.set_ylabel("energy gain sqrt(E|z|^2 / E|w|^2)")
-    ax.set_title(f"Mode-adapted disturbances, {result['paths']} paths, {result['horizon_s']:g} s")
-    ax.legend(fontsize=8, loc="lower right")
-    ax.grid(True, axis="y", alpha=0.3)
-    fig.tight_layout()
-    return fig
-
-
 def estimated_bytes(paths: int, horizon: float, step: float, Q) -> float:
     """Memory the sample paths of :func:`montecarlo` need, bytes: ``8 paths (PATH_FLOATS + switches)``.
 
@@ -1788,9 +1769,9 @@ def _main(args) -> int:
     import matplotlib
 
     matplotlib.use("Agg")
-    from .figures import save
+    from .figures import montecarlo_figure, save
 
-    save(figure(result), out / "montecarlo")
+    save(montecarlo_figure(result), out / "montecarlo")
     d = result["designs"]
     summary = ", ".join(f"{k} {v['estimate']:.4g} +- {v['standard_error']:.2g} (bound {v['bound']:.4g})" for k, v in d.items())
     print(f"wrote {out / 'montecarlo.json'} in {time.perf_counter() - start:.1f} s: {summary}; validation max |z| {result['validation']['max_abs_z_score']:.2f}")

@@ -103,7 +103,6 @@ from __future__ import annotations
 import argparse
 import math
 import os
-import tempfile
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import replace
@@ -125,7 +124,7 @@ from .riccati import sdh_riccati_gamma
 from .sdp import MARGIN, MARGIN_LADDER, check_symmetric, scale_plant, solve_with_margins, state_scaling, strictly_negative
 from .theorem import TheoremSolution, coupling_pairs, lmi6_blocks, null_space_bases, solution_from_values, solve_lmi6
 
-__all__ = ["PARAMS", "RANGES", "BACKENDS", "ROUTES", "GAMMA_RTOL", "grid", "variant", "CompiledLMI6", "StructuredLMI6", "sweep", "limits", "figure", "estimated_seconds", "add_parser", "main"]
+__all__ = ["PARAMS", "RANGES", "BACKENDS", "ROUTES", "GAMMA_RTOL", "grid", "variant", "CompiledLMI6", "StructuredLMI6", "sweep", "limits", "estimated_seconds", "add_parser", "main"]
 
 PARAMS = ("q12", "q21", "beta", "rho")
 """The parameters :func:`sweep` can move."""
@@ -1003,48 +1002,6 @@ def _int_arg(name: str, text, least: int) -> int:
     return value
 
 
-def figure(result: dict):
-    """The sweep as a figure: ``gamma_opt`` of each design against the parameter (log-log).
-
-    Line styles as the Note's figures (RC dashed, MJC dotted, SDH dash-dotted); the
-    theory limits as arrows at the ends of the range; uncertified points crossed out.
-    """
-    import matplotlib.pyplot as plt
-    from matplotlib.ticker import LogLocator, NullFormatter, ScalarFormatter
-
-    from . import figures  # noqa: F401  (the package's rcParams: fixed svg.hashsalt, sizes)
-
-    plt.rcParams["svg.hashsalt"] = "stoica-yaesh-2002"
-    param, pts = result["param"], result["points"]
-    x = [p["value"] for p in pts]
-    fig, ax = plt.subplots(figsize=(7.2, 4.0))
-    styles = {"RC": ("--", "s", "C0"), "SDH_folded": ("-.", "v", "C1"), "SDH_open": ("-.", "^", "C2"), "MJC": (":", "o", "C3")}
-    for name, (ls, mk, color) in styles.items():
-        y = [np.nan if p[name] is None else p[name] for p in pts]
-        ax.plot(x, y, ls, marker=mk, ms=4, lw=1.4, color=color, label=name.replace("_", " "))
-    bad = [(p["value"], p["MJC"] if p["MJC"] is not None else np.nan) for p in pts if not p["certified"]]
-    if bad:
-        ax.plot(*zip(*bad), "x", color="k", ms=10, mew=1.5, label="not certified")
-    printed = {"q12": result["base"]["Q"][0][1], "q21": result["base"]["Q"][1][0], "beta": result["base"]["beta"], "rho": result["base"]["rho"]}[param]
-    ax.axvline(printed, color="0.6", lw=0.8, label=f"base {param} = {printed:g}")
-    for key, lim in result.get("limits", {}).items():
-        if "->" in key and lim.get("checked", True) and "limit" in lim:
-            high = "infinity" in key
-            ax.plot([x[-1] if high else x[0]], [lim["limit"]], ">" if high else "<", color="k", ms=7, mfc="none", label=f"limit {key.replace('infinity', 'inf')}: {lim['limit']:.4g}")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.yaxis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
-    ax.yaxis.set_major_formatter(ScalarFormatter())
-    ax.yaxis.set_minor_formatter(NullFormatter())
-    ax.set_xlabel({"q12": "$q_{12}$ [1/s] (deployment rate)", "q21": "$q_{21}$ [1/s] (refolding rate)", "beta": r"$\beta$ (weight on $\xi$)", "rho": r"$\rho$ (weight on $\delta_{ec}$)"}[param])
-    ax.set_ylabel(r"$\gamma_{opt}$")
-    ax.set_title(f"Optimal levels against {param} ({'all points certified' if result['certified'] else 'NOT all points certified'})", fontsize=10)
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
-    fig.tight_layout()
-    return fig
-
-
 def main(args) -> int:
     """``python -m replication sweep``: run a sweep, write ``DIR/sweep-<param>.json``, ``.png`` and ``.svg``.
 
@@ -1086,16 +1043,9 @@ def main(args) -> int:
     out.mkdir(parents=True, exist_ok=True)
     stem = out / f"sweep-{args.param}"
     write_json(stem.with_suffix(".json"), result)
-    from .figures import save
+    from .figures import save, sweep_figure
 
-    tmp_stem = Path(tempfile.mkdtemp(prefix=f".sweep-{args.param}-", dir=out))
-    try:
-        for path in save(figure(result), tmp_stem / stem.name):
-            path.replace(out / path.name)
-    finally:
-        for leftover in tmp_stem.glob("*"):
-            leftover.unlink()
-        tmp_stem.rmdir()
+    save(sweep_figure(result), stem)
     n_ok = sum(p["certified"] for p in result["points"])
     print(f"wrote {stem}.json/.png/.svg in {elapsed:.1f} s ({args.backend}): {n_ok} of {len(result['points'])} points certified")
     for key, lim in result["limits"].items():

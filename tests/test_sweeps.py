@@ -166,10 +166,10 @@ def test_cli_writes_json_and_deterministic_figures(tmp_path, capsys):
     import matplotlib
 
     matplotlib.use("Agg")
-    from replication.figures import save
+    from replication.figures import save, sweep_figure
 
     again = tmp_path / "again"
     again.mkdir()
-    save(sweeps.figure(result), again / "sweep-q21")
+    save(sweep_figure(result), again / "sweep-q21")
     for ext in (".png", ".svg"):
         assert (again / f"sweep-q21{ext}").read_bytes() == (tmp_path / f"sweep-q21{ext}").read_bytes()
