@@ -1,12 +1,34 @@
-"""``python -m replication``: see :mod:`replication.cli`."""
+"""The entry point of ``python -m replication`` and of the console script ``replicate``: see :mod:`replication.cli`.
+
+:func:`main` sets the thread settings, then imports the command line (and so numpy,
+lazily); nothing is set by importing this module or the library.
+"""
 
 import os
 import sys
 
-# Small dense matrices: BLAS threads only cost time here (measured: 20x slower under load).
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-os.environ.setdefault("OMP_NUM_THREADS", "1")
+THREAD_SETTINGS = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
+"""Small dense matrices: BLAS threads only cost time here (measured: 20x slower under load). Set unless already set."""
 
-from .cli import main  # noqa: E402
 
-sys.exit(main())
+def main(argv=None) -> int:
+    """Run the command line with single-threaded BLAS; return its exit status.
+
+    The settings (:data:`THREAD_SETTINGS`, :func:`os.environ.setdefault`) take effect
+    because numpy is imported after them: neither ``replication`` nor
+    :mod:`replication.cli` imports it at import time. Worker processes inherit them.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments (default: ``sys.argv[1:]``).
+    """
+    for name, value in THREAD_SETTINGS.items():
+        os.environ.setdefault(name, value)
+    from .cli import main as cli_main
+
+    return cli_main(argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

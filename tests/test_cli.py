@@ -269,3 +269,26 @@ def test_an_unstable_loop_is_written_and_verified(tmp_path, monkeypatch):
     status, _, err = in_process("check", "--results", tmp_path / "out" / "results.json")
     assert status == 1 and "FAIL audit.hinf.RC.open: reproduced inf left its reference 26.160648 (rtol 1e-05)" in err.splitlines()
     assert all(re.search(r"declared|left its reference", line) for line in err.splitlines())  # the Note's statuses, not the file's form
+
+
+def test_both_entry_points_set_single_threaded_blas_before_numpy():
+    """``replicate`` and ``python -m replication`` both run ``replication.__main__.main``, which sets the thread settings before numpy is imported."""
+    from importlib.metadata import entry_points
+
+    (script,) = entry_points(group="console_scripts", name="replicate")
+    assert script.value == "replication.__main__:main"
+    code = (
+        "import os, sys\n"
+        "from replication.__main__ import main\n"
+        "assert 'numpy' not in sys.modules  # importing the entry point sets nothing and loads no BLAS\n"
+        "status = main(['--help'])\n"
+        "assert 'numpy' in sys.modules\n"
+        "print(status, os.environ['OPENBLAS_NUM_THREADS'], os.environ['OMP_NUM_THREADS'])\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k not in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS")}
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.splitlines()[-1] == "0 1 1"
+    library = "import os, replication.figures, replication.cli; print(os.environ.get('OPENBLAS_NUM_THREADS'))"
+    ours = subprocess.run([sys.executable, "-c", library], capture_output=True, text=True, env=env, timeout=120)
+    assert ours.stdout.strip() == "None", ours.stderr  # no import side effects in the library
