@@ -83,12 +83,13 @@ def check_workers(option: str, value: int) -> int:
 def input_limits() -> list[tuple[str, str, str]]:
     """Every limit the command line holds its input to, as ``(input, limit, why)`` rows (README, book).
 
-    The physical ranges of :data:`replication.parameters.PHYSICAL_RANGES`, the
+    The physical ranges of :data:`replication.physical.PHYSICAL_RANGES`, the
     elevon test, the size bounds and the file sizes, from the constants that enforce them.
     """
     from . import montecarlo, sweeps
     from .cli import RESULTS_MAX_BYTES
-    from .parameters import CONFIG_MAX_BYTES, CONTROLLABILITY_RTOL, PHYSICAL_RANGES
+    from .parameters import CONFIG_MAX_BYTES
+    from .physical import CONTROLLABILITY_RTOL, PHYSICAL_RANGES
 
     names = {"Table 1 entry": "x", "Zw": "Z_w", "Mq": "M_q", "U0": "U_0", "q_ij": "q_ij"}
     rows = [(name, r.text(names.get(name, name)), r.meaning) for name, r in PHYSICAL_RANGES.items()]
