@@ -104,15 +104,15 @@ def test_a_forgery_fails_naming_the_row(tmp_path, honest, forge, rid, what):
 def test_each_check_of_a_row_can_fail_alone(honest):
     """The row checks (published, error, status, reason) each catch a forgery the others let through."""
     row = copy.deepcopy(_row(honest, "gamma_opt.MJC"))
-    assert ledger._row_problems(row) == []
+    assert ledger.row_problems(row) == []
     row["rel_error"] = 0.0
-    assert [p.split(" ")[0] for p in ledger._row_problems(row)] == ["rel_error"]
+    assert [p.split(" ")[0] for p in ledger.row_problems(row)] == ["rel_error"]
     row = copy.deepcopy(_row(honest, "gamma_opt.MJC"))
     row["reason"] = ""
-    assert [p.split(":")[0] for p in ledger._row_problems(row)] == ["reason"]
+    assert [p.split(":")[0] for p in ledger.row_problems(row)] == ["reason"]
     row = copy.deepcopy(_row(honest, "claim.alpha_similar"))
     row["status"] = "deviates"
-    assert ledger._row_problems(row)[0].startswith("status deviates, but the measured")
+    assert ledger.row_problems(row)[0].startswith("status deviates, but the measured")
 
 
 def test_a_forgery_consistent_through_the_file_needs_recompute(honest):
