@@ -4,6 +4,8 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 OUT    ?= figures
 STAMP  := $(VENV)/.installed
+# Every source of the package, subpackages included: a stored study is rebuilt when one changes.
+SOURCES := $(wildcard replication/*.py replication/*/*.py)
 
 .PHONY: env replicate results forensics montecarlo check book test lint browser-deps clean
 
@@ -23,13 +25,13 @@ results: env
 # The forensics study (~1 min): rerun whenever the package changes (tests check the digest).
 forensics: $(OUT)/forensics.json
 
-$(OUT)/forensics.json: $(STAMP) $(wildcard replication/*.py)
+$(OUT)/forensics.json: $(STAMP) $(SOURCES)
 	$(PY) -m replication forensics --out $(OUT)
 
 # Monte Carlo over the Markov chain (10,000 paths, ~40 s).
 montecarlo: $(OUT)/montecarlo.json
 
-$(OUT)/montecarlo.json: $(STAMP) $(wildcard replication/*.py)
+$(OUT)/montecarlo.json: $(STAMP) $(SOURCES)
 	$(PY) -m replication montecarlo --out $(OUT) --quiet
 
 check: env

@@ -54,7 +54,7 @@ def setup():
     eps, F, _, _ = mc.choose_eps(plants, K, Q, level)
     duration, e, _ = mc.best_pulse(plants, K, Q, F, STEP)
     n_steps = int(round(HORIZON / STEP))
-    v = mc._pulse(e, n_steps, STEP, duration)
+    v = mc.unit_pulse(e, n_steps, STEP, duration)
     return plants, K, Q, F, v, duration, eps
 
 

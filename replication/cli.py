@@ -51,7 +51,7 @@ from pathlib import Path
 from . import interrupt
 from .errors import EXIT_BAD_INPUT, EXIT_CHECK_FAILED, ConfigError, failure_context, print_error, report
 
-__all__ = ["main", "CommandLineParser", "OUTPUTS", "RESULTS_MAX_BYTES"]
+__all__ = ["main", "CommandLineParser", "OUTPUTS", "RESULTS_MAX_BYTES", "add_montecarlo_parser", "montecarlo_main"]
 
 OUTPUTS = ("results.json", "ledger.csv", "ledger.md", "timings.json") + tuple(f"fig1{c}.{e}" for c in "abc" for e in ("png", "svg"))
 """The files ``run`` writes, replaced as one set."""
@@ -243,7 +243,7 @@ class _Failed(Exception):
 
 
 def _own_outputs(command, args, params, names) -> int:
-    """Run a module's command (``montecarlo``, ``sweep``), which writes its own files, with its outputs as one set."""
+    """Run a command that writes its own files (``montecarlo``, ``sweep``) with its outputs as one set."""
     from .files import check_out_dir, output_set
 
     out = check_out_dir(args.out)
@@ -257,10 +257,65 @@ def _own_outputs(command, args, params, names) -> int:
     return status
 
 
-def _montecarlo(args) -> int:
-    from . import montecarlo
+def add_montecarlo_parser(subparsers) -> argparse.ArgumentParser:
+    """Add ``montecarlo [--paths N] [--seed S] [--out DIR]`` to an argparse ``subparsers``."""
+    from .montecarlo import DEFAULT_HORIZON, DEFAULT_STEP
 
-    return _own_outputs(montecarlo.main, args, _parameters(args.config), MONTECARLO_OUTPUTS)
+    p = subparsers.add_parser("montecarlo", help="Monte Carlo of the jump closed loop: energy gains vs the stochastic levels, random deployment; writes montecarlo.json")
+    p.add_argument("--paths", type=int, default=10000, help="sample paths (default: 10000)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default: 0)")
+    p.add_argument("--out", default="figures", help="output directory (default: figures)")
+    p.add_argument("--horizon", type=float, default=DEFAULT_HORIZON, help=f"horizon of the energy-gain runs, s (default: {DEFAULT_HORIZON:g})")
+    p.add_argument("--step", type=float, default=DEFAULT_STEP, help=f"grid step, s (default: {DEFAULT_STEP:g})")
+    p.add_argument("--config", default=None, help="TOML file overriding the Note's parameters")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    return p
+
+
+def montecarlo_main(args) -> int:
+    """Run :func:`replication.montecarlo.montecarlo` for parsed ``args``; write ``DIR/montecarlo.json`` and its figure.
+
+    Each file is written as one step (:func:`replication.files.write_json`,
+    :func:`replication.figures.save`). Exit status: 0 success, 2 bad input (one
+    line on stderr naming the parameter), 3 a verification failed.
+    """
+    return report(_montecarlo_study, args)
+
+
+def _montecarlo_study(args) -> int:
+    from .budget import check_size
+    from .files import write_json
+    from .montecarlo import DEFAULT_HORIZON, DEFAULT_STEP, ProgressBar, estimated_bytes, estimated_seconds, montecarlo
+    from .montecarlo.inputs import check_positive
+    from .parameters import load_config
+
+    params = load_config(getattr(args, "config", None))
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise ConfigError(f"--out: {out} exists and is not a directory")
+    horizon, step = check_positive(getattr(args, "horizon", DEFAULT_HORIZON), "horizon"), check_positive(getattr(args, "step", DEFAULT_STEP), "step")
+    if isinstance(args.paths, int) and args.paths >= 1:
+        asked = f"{args.paths} paths of {horizon / step:.4g} steps (--horizon / --step)"
+        check_size("--paths", asked, estimated_bytes(args.paths, horizon, step, params.Q_matrix), estimated_seconds(args.paths, horizon, step))
+    bar = None if getattr(args, "quiet", False) else ProgressBar()
+    start = time.perf_counter()
+    result = montecarlo(params, paths=args.paths, seed=args.seed, horizon=getattr(args, "horizon", DEFAULT_HORIZON), step=getattr(args, "step", DEFAULT_STEP), progress=bar)
+    out.mkdir(parents=True, exist_ok=True)
+    write_json(out / "montecarlo.json", result)
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from .figures import montecarlo_figure, save
+
+    save(montecarlo_figure(result), out / "montecarlo")
+    d = result["designs"]
+    summary = ", ".join(f"{k} {v['estimate']:.4g} +- {v['standard_error']:.2g} (bound {v['bound']:.4g})" for k, v in d.items())
+    print(f"wrote {out / 'montecarlo.json'} in {time.perf_counter() - start:.1f} s: {summary}; validation max |z| {result['validation']['max_abs_z_score']:.2f}")
+    return 0
+
+
+def _montecarlo(args) -> int:
+    return _own_outputs(montecarlo_main, args, _parameters(args.config), MONTECARLO_OUTPUTS)
 
 
 def _sweep(args) -> int:
@@ -346,9 +401,9 @@ def build_parser() -> CommandLineParser:
     fx.add_argument("--out", default="figures", help="output directory (default: figures)")
     fx.add_argument("--workers", type=int, default=2, help="processes for the readings (default: 2)")
     fx.add_argument("--only", default=None, help="comma-separated reading ids (default: the whole registry)")
-    from . import montecarlo, sweeps
+    from . import sweeps
 
-    montecarlo.add_parser(sub)
+    add_montecarlo_parser(sub)
     sweeps.add_parser(sub)
     return parser
 

@@ -9,6 +9,7 @@ import pytest
 from scipy.integrate import quad_vec
 from scipy.linalg import expm
 
+from replication import cli
 from replication import montecarlo as mc
 from replication.errors import ConfigError
 from replication.simulation import exogenous_input, metrics, simulate
@@ -88,7 +89,7 @@ def test_simulated_paths_follow_the_sampled_modes(plants, gains, Q, params):
     r = mc.simulate_paths(plants, gains["MJC"], Q, w, n, T, h, rng(4), record_paths=n, z_at=[0, 100, steps])
     assert np.array_equal(r.theta, theta)
     # each path's energy equals the same path simulated alone with its recorded modes
-    maps = mc._mode_maps(plants, [np.reshape(gains["MJC"][m], (1, 4)) for m in ("folded", "open")], h)
+    maps = mc.mode_maps(plants, [np.reshape(gains["MJC"][m], (1, 4)) for m in ("folded", "open")], h)
     for j in (0, 7, n - 1):
         x = np.zeros(4)
         ez = 0.0
@@ -114,7 +115,7 @@ def test_policy_interface(plants, gains, Q, params, levels):
     b = mc.simulate_paths(plants, gains["SDH"], Q, lambda k, theta, x: np.broadcast_to(w[k], (theta.size, 3)), n, T, h, rng(5))
     assert np.allclose(a.z_energy, b.z_energy, rtol=1e-9) and np.allclose(a.w_energy, b.w_energy, rtol=1e-12)
     F, _ = mc.worst_case_feedback(plants, gains["MJC"], Q, 1.1 * levels["MJC"])
-    v = mc._pulse(np.array([0.0, 0.0, 1.0]), steps, h, 0.5)
+    v = mc.unit_pulse(np.array([0.0, 0.0, 1.0]), steps, h, 0.5)
     cont = mc.simulate_paths(plants, gains["MJC"], Q, mc.LinearFeedback(F, v), n, T, h, rng(6))
 
     def sampled(k, theta, x):  # mode-adapted and causal: F_theta_k x_k + v_k, held on the step
@@ -268,12 +269,12 @@ def test_montecarlo_result_is_json_ready_and_deterministic(params, gains, small_
 def _parse(*argv):
     parser = argparse.ArgumentParser(prog="replicate")
     sub = parser.add_subparsers(dest="command", required=True)
-    mc.add_parser(sub)
+    cli.add_montecarlo_parser(sub)
     return parser.parse_args(["montecarlo", *argv])
 
 
 def test_command_line_writes_montecarlo_json(tmp_path, capsys):
-    assert mc.main(_parse("--paths", "40", "--seed", "1", "--out", str(tmp_path), "--horizon", "10", "--step", "0.02", "--quiet")) == 0
+    assert cli.montecarlo_main(_parse("--paths", "40", "--seed", "1", "--out", str(tmp_path), "--horizon", "10", "--step", "0.02", "--quiet")) == 0
     text = (tmp_path / "montecarlo.json").read_text()
     assert text.endswith("}\n")
     data = json.loads(text)
@@ -284,10 +285,10 @@ def test_command_line_writes_montecarlo_json(tmp_path, capsys):
 
 
 def test_command_line_rejects_bad_input(tmp_path, capsys):
-    assert mc.main(_parse("--paths", "0", "--out", str(tmp_path))) == 2
+    assert cli.montecarlo_main(_parse("--paths", "0", "--out", str(tmp_path))) == 2
     assert capsys.readouterr().err.startswith("error: paths:")
     (tmp_path / "file").write_text("x")
-    assert mc.main(_parse("--out", str(tmp_path / "file"))) == 2
+    assert cli.montecarlo_main(_parse("--out", str(tmp_path / "file"))) == 2
     assert "--out" in capsys.readouterr().err
 
 
