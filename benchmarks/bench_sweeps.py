@@ -4,9 +4,10 @@ Two measurements, in one process (one core), for each parameter on the same grid
 
 * **LMIs only**: the optimal levels of RC, SDH (both modes) and MJC at every point, by the
   compiled route (:class:`replication.sweeps.CompiledLMI6`, compiled once; its first build
-  counted), by the structured route (:class:`replication.sweeps.StructuredLMI6`, as specified:
+  counted), by the structured route (``sweep_routes.StructuredLMI6``, as specified:
   Parameters for ``q_ii``, ``sqrt(q_ij)``, ``beta``; rebuilt per point for ``rho``) and by
-  rebuilding (:func:`replication.theorem.solve_lmi6` at every point).
+  rebuilding (:func:`replication.theorem.solve_lmi6` at every point); the two routes the
+  package does not use are in ``benchmarks/sweep_routes.py``.
 * **whole certified sweep** (:func:`replication.sweeps.sweep`, ``backend="sequential"``) by the
   compiled route and by rebuilding: the same checks (Riccati bisections, coupled-Riccati
   brackets) in both, so the ratio is diluted by the checks' time.
@@ -31,12 +32,13 @@ import os
 import platform
 import time
 
-from _results import RESULTS, write_table  # the sibling module (the script's folder is on sys.path)
+from _results import RESULTS, write_table  # the sibling modules (the script's folder is on sys.path)
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
+from sweep_routes import ROUTES, structured_cached  # noqa: E402
 
 from replication import sweeps  # noqa: E402
 from replication.augmentation import augmented_plants  # noqa: E402
@@ -48,20 +50,18 @@ OUT = RESULTS / "sweeps.json"
 
 def _lmis(route: str, param: str, values, base) -> tuple[float, dict]:
     """Seconds to solve the four LMIs at every point by ``route``; the levels."""
-    sweeps._compiled_problem.cache_clear()  # the compiled route pays its build inside the timing
-    sweeps._structured_cached.cache_clear()
+    sweeps.compiled_problem.cache_clear()  # the compiled route pays its build inside the timing
+    structured_cached.cache_clear()
     levels = {}
     start = time.perf_counter()
     for v in values:
         params = sweeps.variant(base, param, v)
         plants = augmented_plants(params)
         Q = params.Q_effective
-        structured = None
-        if route == "structured":
-            structured = sweeps._structured_problems(plants, beta=False) if param == "rho" else sweeps._structured_cached(param, base)
+        solver = ROUTES[route].solver(param, v, base)
         levels[v] = {}
         for name in sweeps.DESIGNS:
-            sol, used, err = sweeps._solve_design(route, name, plants, Q if name == "MJC" else None, structured)
+            sol, used, err = sweeps.solve_design(route, solver, name, plants, Q if name == "MJC" else None)
             levels[v][name] = (None if sol is None else sol.gamma, used)
     return time.perf_counter() - start, levels
 
@@ -87,7 +87,7 @@ def _backends(base, points: int) -> dict:
             out[f"{label} ({attempt})"] = {"seconds": round(seconds, 3), "identical_to_sequential": text == ref}
             print(f"  q21 sweep, {len(values)} points, {label} ({attempt}): {seconds:.2f} s", flush=True)
 
-    sweeps._compiled_problem.cache_clear()
+    sweeps.compiled_problem.cache_clear()
     run("sequential", backend="sequential")
     run("loky n_jobs=2", backend="loky", n_jobs=2)
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, Client(cluster) as client:
@@ -129,9 +129,9 @@ def main(argv=None) -> int:
         print(f"{param:>5s} LMIs only, {len(values)} points: rebuild {rb:.2f} s, compiled {co:.2f} s (x{rb / co:.2f}), structured {st:.2f} s (x{rb / st:.2f})", flush=True)
         whole = {}
         for route in ("rebuild", "compiled"):
-            sweeps._compiled_problem.cache_clear()
+            sweeps.compiled_problem.cache_clear()
             start = time.perf_counter()
-            res = sweeps.sweep(param, values, base=base, backend="sequential", route=route)
+            res = sweeps.sweep(param, values, base=base, backend="sequential", route=ROUTES[route])
             whole[route] = (time.perf_counter() - start, res)
         t_r, r_r = whole["rebuild"]
         t_c, r_c = whole["compiled"]

@@ -51,7 +51,7 @@ from pathlib import Path
 from . import interrupt
 from .errors import EXIT_BAD_INPUT, EXIT_CHECK_FAILED, ConfigError, failure_context, print_error, report
 
-__all__ = ["main", "CommandLineParser", "OUTPUTS", "RESULTS_MAX_BYTES", "add_montecarlo_parser", "montecarlo_main"]
+__all__ = ["main", "CommandLineParser", "OUTPUTS", "RESULTS_MAX_BYTES", "add_montecarlo_parser", "montecarlo_main", "add_sweep_parser", "sweep_main"]
 
 OUTPUTS = ("results.json", "ledger.csv", "ledger.md", "timings.json") + tuple(f"fig1{c}.{e}" for c in "abc" for e in ("png", "svg"))
 """The files ``run`` writes, replaced as one set."""
@@ -314,15 +314,94 @@ def _montecarlo_study(args) -> int:
     return 0
 
 
+def add_sweep_parser(subparsers) -> argparse.ArgumentParser:
+    """Add ``sweep`` to an argparse ``subparsers`` (``python -m replication sweep``)."""
+    from .sweeps import BACKENDS, PARAMS
+
+    p = subparsers.add_parser("sweep", help="certified sweep of the RC, SDH and MJC optima over one parameter; writes sweep-<param>.json/.png/.svg")
+    p.add_argument("--param", default="q12", help=f"parameter to sweep: {', '.join(PARAMS)} (default: q12)")
+    p.add_argument("--points", default="9", help="number of points, at least 2 (default: 9)")
+    p.add_argument("--backend", default="loky", help=f"{', '.join(BACKENDS)} (default: loky)")
+    p.add_argument("--scheduler", default=None, help="Dask scheduler address (backend dask; default: a local cluster)")
+    p.add_argument("--jobs", default="2", help="workers (default: 2)")
+    p.add_argument("--out", default="figures", help="output directory (default: figures)")
+    p.add_argument("--config", default=None, help="TOML file overriding the Note's parameters")
+    return p
+
+
+def _int_arg(name: str, text, least: int) -> int:
+    try:
+        value = int(str(text))
+    except ValueError:
+        raise ConfigError(f"{name}: must be an integer, got {text!r}") from None
+    if value < least:
+        raise ConfigError(f"{name}: must be at least {least}, got {value}")
+    return value
+
+
+def sweep_main(args) -> int:
+    """``python -m replication sweep``: run :func:`replication.sweeps.sweep`, write ``DIR/sweep-<param>.json``, ``.png`` and ``.svg``.
+
+    ``args`` is the namespace of :func:`add_sweep_parser` (or a list of command-line
+    words). Each file is written as one step (:func:`replication.files.write_json`,
+    :func:`replication.figures.save`). Exit status 0 if every point is certified, 1 otherwise.
+
+    Raises
+    ------
+    ConfigError
+        Named ``--param``, ``--points``, ``--backend``, ``--jobs``, ``--scheduler`` or ``--out``.
+    """
+    from .budget import check_size, check_workers
+    from .files import write_json
+    from .parameters import load_config
+    from .progress import CountBar
+    from .sweeps import BACKENDS, PARAMS, estimated_seconds, grid, sweep
+
+    if not isinstance(args, argparse.Namespace):
+        parser = CommandLineParser(prog="replicate")
+        add_sweep_parser(parser.add_subparsers(dest="command", required=True))
+        args = parser.parse_args(["sweep", *list(args)])
+    if args.param not in PARAMS:
+        raise ConfigError(f"--param: {args.param!r} is not one of {', '.join(PARAMS)}")
+    points = _int_arg("--points", args.points, 2)
+    jobs = check_workers("--jobs", _int_arg("--jobs", getattr(args, "jobs", 2), 1))
+    check_size("--points", points, needed_seconds=estimated_seconds(points, jobs))
+    if args.backend not in BACKENDS:
+        raise ConfigError(f"--backend: {args.backend!r} is not one of {', '.join(BACKENDS)}")
+    if args.scheduler is not None and args.backend != "dask":
+        raise ConfigError(f"--scheduler: needs --backend dask (got {args.backend!r})")
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise ConfigError(f"--out: {out} exists and is not a directory")
+    base = load_config(getattr(args, "config", None))
+    import matplotlib
+
+    matplotlib.use("Agg")
+    start = time.perf_counter()
+    result = sweep(args.param, grid(args.param, points), base=base, backend=args.backend, scheduler=args.scheduler, n_jobs=jobs, progress=CountBar(f"sweep {args.param}"))
+    elapsed = time.perf_counter() - start
+    out.mkdir(parents=True, exist_ok=True)
+    stem = out / f"sweep-{args.param}"
+    write_json(stem.with_suffix(".json"), result)
+    from .figures import save, sweep_figure
+
+    save(sweep_figure(result), stem)
+    n_ok = sum(p["certified"] for p in result["points"])
+    print(f"wrote {stem}.json/.png/.svg in {elapsed:.1f} s ({args.backend}): {n_ok} of {len(result['points'])} points certified")
+    for key, lim in result["limits"].items():
+        print(f"  {key}: {'holds' if lim.get('holds') else ('not checked' if lim.get('checked') is False else 'does NOT hold')}" + (f" (fails at {lim['fails_at']})" if lim.get("fails_at") else ""))
+    return 0 if result["certified"] else 1
+
+
 def _montecarlo(args) -> int:
     return _own_outputs(montecarlo_main, args, _parameters(args.config), MONTECARLO_OUTPUTS)
 
 
 def _sweep(args) -> int:
-    from . import sweeps
+    from .sweeps import PARAMS
 
-    names = tuple(f"sweep-{args.param}.{e}" for e in ("json", "png", "svg")) if args.param in sweeps.PARAMS else ()
-    return _own_outputs(sweeps.main, args, _parameters(args.config), names)
+    names = tuple(f"sweep-{args.param}.{e}" for e in ("json", "png", "svg")) if args.param in PARAMS else ()
+    return _own_outputs(sweep_main, args, _parameters(args.config), names)
 
 
 def _load_results(path: Path) -> dict:
@@ -401,10 +480,8 @@ def build_parser() -> CommandLineParser:
     fx.add_argument("--out", default="figures", help="output directory (default: figures)")
     fx.add_argument("--workers", type=int, default=2, help="processes for the readings (default: 2)")
     fx.add_argument("--only", default=None, help="comma-separated reading ids (default: the whole registry)")
-    from . import sweeps
-
     add_montecarlo_parser(sub)
-    sweeps.add_parser(sub)
+    add_sweep_parser(sub)
     return parser
 
 

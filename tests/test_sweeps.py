@@ -1,12 +1,14 @@
 """Certified design-space sweeps (replication.sweeps): certification, backends, compile-once, bad input."""
 
+import importlib.util
 import json
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from replication import sweeps
+from replication import cli, sweeps
 from replication.augmentation import augmented_plants
 from replication.errors import ConfigError
 from replication.parameters import default_parameters
@@ -15,6 +17,15 @@ from replication.theorem import lmi6_blocks, solve_lmi6
 
 VALUES = [0.01, 0.1, 1.0, 100.0]
 """A small q12 sweep: both ends of the range and the printed q12 = 1."""
+
+
+def sweep_routes():
+    """``benchmarks/sweep_routes.py``: the routes the benchmark measures against the package's compiled one."""
+    path = Path(__file__).resolve().parent.parent / "benchmarks" / "sweep_routes.py"
+    spec = importlib.util.spec_from_file_location("sweep_routes", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
 
 def dumps(result) -> str:
@@ -104,13 +115,24 @@ def test_compiled_problem_is_dpp_matches_lmi6_and_is_reused():
 def test_structured_problem_parametrises_q_and_beta():
     base = default_parameters()
     plants = augmented_plants(base)
-    mjc = sweeps.StructuredLMI6(plants, coupled=True, beta_ref=base.beta)
+    mjc = sweep_routes().StructuredLMI6(plants, coupled=True, beta_ref=base.beta)
     assert mjc.problem.is_dpp()
     for beta in (10.0, 40.0):
         p_beta = augmented_plants(replace(base, beta=beta))
         assert mjc.solve(p_beta, base.Q_effective).gamma == pytest.approx(solve_lmi6(p_beta, Q=base.Q_effective).gamma, rel=1e-4)
     with pytest.raises(ConfigError, match="^D"):
         mjc.solve(augmented_plants(replace(base, rho=50.0)), base.Q_effective)  # rho moves the null space: rebuild
+
+
+def test_a_benchmark_route_runs_the_same_certified_sweep(sequential):
+    """A route object (here the benchmark's rebuild: solve_lmi6 at every point) goes through the same checks."""
+    rebuild = sweep_routes().ROUTES["rebuild"]
+    r = sweeps.sweep("q12", [1.0], backend="sequential", route=rebuild)
+    assert r["route"] == "rebuild" and r["certified"]
+    assert {r["points"][0]["checks"][d]["route"] for d in sweeps.DESIGNS} == {"solve_lmi6"}
+    at_1 = next(p for p in sequential["points"] if p["value"] == 1.0)
+    for d in sweeps.DESIGNS:
+        assert r["points"][0][d] == pytest.approx(at_1[d], rel=1e-5)
 
 
 @pytest.mark.parametrize(
@@ -144,7 +166,7 @@ def test_bad_input_names_the_parameter(kwargs, name):
 )
 def test_cli_bad_input(argv, name, tmp_path):
     with pytest.raises(ConfigError, match=f"^{name}"):
-        sweeps.main([*argv, "--out", str(tmp_path)])
+        cli.sweep_main([*argv, "--out", str(tmp_path)])
     assert not list(tmp_path.iterdir())
 
 
@@ -155,7 +177,7 @@ def test_grid_needs_two_points():
 
 
 def test_cli_writes_json_and_deterministic_figures(tmp_path, capsys):
-    assert sweeps.main(["--param", "q21", "--points", "2", "--backend", "sequential", "--out", str(tmp_path)]) == 0
+    assert cli.sweep_main(["--param", "q21", "--points", "2", "--backend", "sequential", "--out", str(tmp_path)]) == 0
     names = sorted(p.name for p in tmp_path.iterdir())
     assert names == ["sweep-q21.json", "sweep-q21.png", "sweep-q21.svg"]
     text = (tmp_path / "sweep-q21.json").read_text()
