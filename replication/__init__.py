@@ -17,9 +17,15 @@ module                    Note
 ``stochastic``            Sec. IV.A: Markov-jump bounded-real-lemma level
 ``simulation``            Sec. IV.B: time responses (Figs. 1b, 1c), duration study
 ``riccati``, ``sdp``      numerics: Riccati/Hamiltonian checks, SDP scaling and solving
-``ledger``, ``figures``   the ledger and the figures
-``pipeline``, ``cli``     ``python -m replication run | check``
+``ledger``, ``figures``   the ledger (built, verified, written) and every figure
+``pipeline``, ``cli``     the computation; every command (``python -m replication``)
 ========================  =====================================================
+
+Around them: ``physical`` (the parameters' physical sense), ``mjls`` and
+``numerics`` (the Theorem for any jump system, its certificates),
+``forensics`` and ``errata``, ``montecarlo`` and ``sweeps`` (beyond the Note,
+each a subpackage), ``files``, ``progress``, ``budget``, ``interrupt`` and
+``errors`` (what the command line writes, shows and refuses).
 """
 
 __version__ = "0.1.0"
