@@ -4,6 +4,8 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 OUT    ?= figures
 STAMP  := $(VENV)/.installed
+# Every source of the package, subpackages included: a stored study is rebuilt when one changes.
+SOURCES := $(wildcard replication/*.py replication/*/*.py)
 
 .PHONY: env replicate results forensics montecarlo check book test lint browser-deps clean
 
@@ -28,7 +30,7 @@ forensics: env
 # Monte Carlo over the Markov chain (10,000 paths, ~40 s).
 montecarlo: $(OUT)/montecarlo.json
 
-$(OUT)/montecarlo.json: $(STAMP) $(wildcard replication/*.py)
+$(OUT)/montecarlo.json: $(STAMP) $(SOURCES)
 	$(PY) -m replication montecarlo --out $(OUT) --quiet
 
 check: env
