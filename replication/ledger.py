@@ -44,6 +44,8 @@ __all__ = [
     "claim_holds",
     "claim_measurements",
     "differences",
+    "EFFORT_CLAIMS",
+    "effort_verdicts",
     "group",
     "load_declared",
     "reading_verdict",
@@ -85,34 +87,80 @@ def _num(x) -> float:
     return float("inf") if x == "inf" else float(x)
 
 
-def claim_measurements(results: dict, gains: str = "designs") -> dict:
+def claim_measurements(results: dict, gains: str = "designs", measure: str | None = None) -> dict:
     """The figure behind each simulation claim of Sec. IV.B (see :data:`replication.published.CLAIMS`).
 
-    ``gains="designs"``: this replication's designs; ``"published_gains"``: the
-    Note's printed gains (the ``audit.claim.*`` rows). Also returns, under
-    ``"peak_effort"``, MJC's peak elevon angle over the smaller of RC's and
-    SDH's at the nominal duration (a second measure of effort, for the reason).
+    Parameters
+    ----------
+    results : dict
+        A results tree with ``simulation`` (and ``published_gains.simulation``
+        for ``gains="published_gains"``).
+    gains : str
+        ``"designs"``: this replication's designs; ``"published_gains"``: the
+        Note's printed gains (the ``audit.claim.*`` rows).
+    measure : str, optional
+        The measure of control effort, a key of
+        :data:`replication.published.EFFORT_MEASURES` (default
+        :data:`replication.published.EFFORT_MEASURE`, the ledger's).
+
+    Returns
+    -------
+    dict
+        The measured figure of every claim id, and under ``"effort"`` MJC's
+        effort over the smaller of RC's and SDH's at the nominal duration by
+        every measure (for the reason of a deviating row).
     """
+    measure = published.EFFORT_MEASURE if measure is None else measure
+    if measure not in published.EFFORT_MEASURES:
+        raise KeyError(f"no effort measure {measure!r} (replication.published.EFFORT_MEASURES)")
     study = (results["simulation"] if gains == "designs" else results["published_gains"]["simulation"])["durations"]
     nominal = f"{results['simulation']['nominal_duration']:g}"
     durations = sorted(study["MJC"], key=float)
 
-    def energy(design, T):
-        return study[design][T]["elevon_energy"]
+    def ratio(key, T):
+        return study["MJC"][T][key] / min(study["RC"][T][key], study["SDH"][T][key])
 
     alpha = [study[d][nominal]["alpha_peak_excursion_deg"] for d in ("RC", "SDH", "MJC")]
-    effort = {T: energy("MJC", T) / min(energy("RC", T), energy("SDH", T)) for T in durations}
     short = [T for T in durations if float(T) <= 0.15 + 1e-9]
     long = [T for T in durations if float(T) >= 0.2 - 1e-9]
-    sdh_over_mjc = {T: energy("SDH", T) / energy("MJC", T) for T in durations}
-    peak = {d: study[d][nominal]["elevon_peak_deg"] for d in ("RC", "SDH", "MJC")}
+    sdh_over_mjc = {T: study["SDH"][T][measure] / study["MJC"][T][measure] for T in durations}
     return {
         "claim.alpha_similar": max(alpha) / min(alpha),
-        "claim.mjc_less_effort": effort[nominal],
-        "claim.mjc_advantage_short": max(effort[T] for T in short),
+        "claim.mjc_less_effort": ratio(measure, nominal),
+        "claim.mjc_advantage_short": max(ratio(measure, T) for T in short),
         "claim.mjc_advantage_diminishes": float(np.mean([sdh_over_mjc[T] for T in long]) / np.mean([sdh_over_mjc[T] for T in short])),
-        "peak_effort": peak["MJC"] / min(peak["RC"], peak["SDH"]),
+        "effort": {key: ratio(key, nominal) for key in published.EFFORT_MEASURES},
     }
+
+
+EFFORT_CLAIMS = ("claim.mjc_less_effort", "claim.mjc_advantage_short", "claim.mjc_advantage_diminishes")
+"""The claims judged on a measure of control effort."""
+
+
+def effort_verdicts(results: dict, gains: str = "designs") -> list[dict]:
+    """Every effort claim judged by every measure of :data:`replication.published.EFFORT_MEASURES`.
+
+    Parameters
+    ----------
+    results : dict
+        As for :func:`claim_measurements`.
+    gains : str
+        ``"designs"`` or ``"published_gains"``.
+
+    Returns
+    -------
+    list of dict
+        One row per measure, in the order of ``EFFORT_MEASURES``: ``measure``,
+        ``label``, ``default`` (the ledger's measure), and per claim id of
+        :data:`EFFORT_CLAIMS` ``{"value", "holds"}``.
+    """
+    out = []
+    for key, label in published.EFFORT_MEASURES.items():
+        measured = claim_measurements(results, gains, key)
+        row = {"measure": key, "label": label, "default": key == published.EFFORT_MEASURE}
+        row.update({cid: {"value": measured[cid], "holds": claim_holds(cid, measured[cid])} for cid in EFFORT_CLAIMS})
+        out.append(row)
+    return out
 
 
 def claim_holds(claim_id: str, value: float) -> bool:
@@ -128,11 +176,12 @@ def _claim_rows(results: dict, gains: str) -> list[dict]:
     measured = claim_measurements(results, gains)
     prefix = "" if gains == "designs" else "audit."
     whose = "this replication's designs" if gains == "designs" else "the Note's printed gains"
+    others = "; ".join(f"{published.EFFORT_MEASURES[k].split(',')[0]} {v:.3g}" for k, v in measured["effort"].items() if k != published.EFFORT_MEASURE)
     rows = []
     for c in published.CLAIMS.values():
         value = measured[c.id]
         holds = claim_holds(c.id, value)
-        extra = f" MJC's peak elevon angle is {measured['peak_effort']:.3g} of the smaller of RC's and SDH's." if c.id == "claim.mjc_less_effort" else ""
+        extra = f" MJC's effort over the smaller of RC's and SDH's by the other measures: {others}." if c.id == "claim.mjc_less_effort" else ""
         rows.append(
             {
                 "id": prefix + c.id,

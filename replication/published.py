@@ -34,6 +34,8 @@ __all__ = [
     "INPUTS",
     "RESULTS",
     "CLAIMS",
+    "EFFORT_MEASURES",
+    "EFFORT_MEASURE",
     "PRINTED_GAINS",
     "GAMMA_TOL",
     "GAIN_TOL",
@@ -184,6 +186,36 @@ _RESULTS += [Printed(f"level.{design}", f"{design} stochastic (Markov-jump BRL) 
 RESULTS: dict[str, Printed] = {p.id: p for p in _RESULTS}
 """Printed results: 4 optimal gammas, 20 gain entries, 6 norms, 3 levels."""
 
+EFFORT_MEASURES: dict[str, str] = {
+    "elevon_deviation_energy": "energy of the elevon's deviation from trim, int (delta_e - delta_e,trim)^2 dt after t_d",
+    "elevon_peak_deviation_deg": "peak deviation of the elevon from trim, max |delta_e - delta_e,trim| after t_d",
+    "elevon_peak_deg": "peak elevon angle, max |delta_e| after t_d (from its value before deployment, zero)",
+    "elevon_energy": "elevon energy, int delta_e^2 dt after t_d (trim deflection included)",
+}
+"""The ways the package measures control effort in Sec. IV.B, keyed by the metric of
+:func:`replication.simulation.metrics` that holds it.
+
+``delta_e,trim`` is the elevon's trim, its final steady value after the wings have
+opened (:func:`replication.simulation.elevon_trim`); before the deployment the
+elevon rests at zero. The Note names no measure: "MJC uses considerably less
+control effort" is read off Fig. 1c.
+"""
+
+EFFORT_MEASURE = "elevon_deviation_energy"
+"""The measure of control effort that the ledger's claim rows use (one of :data:`EFFORT_MEASURES`).
+
+Why this one: the trim deflection is the same for the three designs (the
+integrator holds the acceleration at the 1-g command, so the plant, the
+command and the disturbance steps alone set it), so it is effort no design
+spends or saves; it is most of every design's elevon energy, which
+therefore compares the designs mostly on a term they share. What remains, the
+deviation from trim, is what Fig. 1c shows the designs doing differently; its
+energy weighs the whole transient, where a peak is one instant of it. The other measures
+are computed and judged beside it (the book's chapter *Simulations*).
+"""
+
+_EFFORT = EFFORT_MEASURES[EFFORT_MEASURE].split(",")[0]
+
 CLAIMS: dict[str, Claim] = {
     c.id: c
     for c in (
@@ -198,26 +230,29 @@ CLAIMS: dict[str, Claim] = {
             "claim.mjc_less_effort",
             "MJC uses considerably less control effort than both RC and SDH",
             "Sec. IV.B",
-            "MJC elevon energy / min(RC, SDH) elevon energy (0.1 s deployment) at most 0.75",
+            f"MJC effort / min(RC, SDH) effort (0.1 s deployment) at most 0.75, effort the {_EFFORT} (the trim deflection is the same for every design, no effort a design spends or saves)",
             0.75,
         ),
         Claim(
             "claim.mjc_advantage_short",
             "The superiority of MJC is maintained for wing-opening durations of 0.05-0.15",
             "Sec. IV.B",
-            "largest over durations 0.05, 0.1, 0.15 s of MJC elevon energy / min(RC, SDH) below 1",
+            f"largest over durations 0.05, 0.1, 0.15 s of MJC effort / min(RC, SDH) effort below 1, effort the {_EFFORT}",
             1.0,
         ),
         Claim(
             "claim.mjc_advantage_diminishes",
             "For wing-deployment periods larger than 0.2, the advantage of MJC over SDH is diminished",
             "Sec. IV.B",
-            "mean SDH/MJC elevon-energy ratio over 0.2-0.3 s divided by its mean over 0.05-0.15 s below 1",
+            f"mean SDH/MJC effort ratio over 0.2-0.3 s divided by its mean over 0.05-0.15 s below 1, effort the {_EFFORT}",
             1.0,
         ),
     )
 }
-"""The Note's claims about its simulations, each with a measurable test."""
+"""The Note's claims about its simulations, each with a measurable test.
+
+The three claims about control effort measure it by :data:`EFFORT_MEASURE`.
+"""
 
 
 def result(id: str) -> Printed:

@@ -24,7 +24,7 @@ from scipy.linalg import expm
 from .augmentation import DEG, augmented_plant
 from .parameters import MODES, Parameters
 
-__all__ = ["STEP", "Response", "deployment_fraction", "exogenous_input", "initial_state", "simulate", "metrics", "duration_study"]
+__all__ = ["STEP", "Response", "deployment_fraction", "exogenous_input", "initial_state", "elevon_trim", "simulate", "metrics", "duration_study"]
 
 STEP = 1e-3
 """Integration step, s."""
@@ -46,12 +46,16 @@ class Response(NamedTuple):
         Angle of attack ``V_w / U_0`` in degrees (``U_0`` interpolated).
     elevon_deg : numpy.ndarray
         Elevon angle ``delta_e`` in degrees.
+    elevon_trim_deg : float
+        The elevon's trim, deg: its final steady value (:func:`elevon_trim`);
+        NaN when it is not given.
     """
 
     t: np.ndarray
     x: np.ndarray
     alpha_deg: np.ndarray
     elevon_deg: np.ndarray
+    elevon_trim_deg: float = float("nan")
 
 
 def deployment_fraction(t, t_deploy: float, duration: float):
@@ -74,6 +78,38 @@ def initial_state(params: Parameters) -> np.ndarray:
     alpha0 = params.alpha0_deg * np.pi / 180.0
     vw0 = alpha0 if params.reading.initial_vw == "alpha0_rad" else params.mode("folded").U0 * alpha0
     return np.array([vw0, 0.0, 0.0, 0.0])
+
+
+def elevon_trim(params: Parameters, gains: dict) -> float:
+    """The elevon's trim: its final steady value after the deployment, deg.
+
+    The equilibrium ``x_inf = -(A_2 + B K_2)^-1 G_2 w(1)`` of the open-wing
+    closed loop under the final inputs (1-g command, both disturbance steps),
+    computed exactly rather than read off the end of a simulation (the
+    slowest closed loop has not settled by the end of the window). The
+    integrator state ``xi`` holds ``a_z`` at the command, so ``V_w``, ``q``
+    and ``delta_e`` at the equilibrium solve three equations of the plant
+    alone: the trim is the same for every stabilising gain with this
+    structure, a deflection that no design spends or saves.
+
+    Parameters
+    ----------
+    params : Parameters
+    gains : dict
+        Mode gains ``{"folded": K_1, "open": K_2}``; only ``K_2`` enters.
+
+    Returns
+    -------
+    float
+        The trim deflection in degrees (NaN if ``A_2 + B K_2`` is singular).
+    """
+    o = augmented_plant(params, "open", full_exogenous=True)
+    K2 = np.asarray(gains["open"], dtype=float).reshape(1, -1)
+    try:
+        x_inf = -np.linalg.solve(o.A + o.B @ K2, o.G @ exogenous_input(params, 1.0))
+    except np.linalg.LinAlgError:
+        return float("nan")
+    return float(x_inf[2] if params.reading.elevon_unit == "deg" else np.degrees(x_inf[2]))
 
 
 def _mode_system(params: Parameters, f, o, K1, K2, s: float) -> tuple[np.ndarray, np.ndarray]:
@@ -149,27 +185,47 @@ def simulate(params: Parameters, gains: dict, duration: float | None = None, t_e
     else:
         alpha = np.degrees(x[:, 0] / ((1 - s_all) * params.mode("folded").U0 + s_all * params.mode("open").U0))
     elevon = x[:, 2] if r.elevon_unit == "deg" else np.degrees(x[:, 2])
-    return Response(t, x, alpha, elevon)
+    return Response(t, x, alpha, elevon, elevon_trim(params, gains))
 
 
 def metrics(params: Parameters, response: Response) -> dict:
     """Per-response figures after deployment (``t >= t_deploy``).
+
+    The elevon's effort is measured four ways (see
+    :data:`replication.published.EFFORT_MEASURES`), with ``delta_e,trim`` the
+    trim of :func:`elevon_trim` (its final steady value; before the
+    deployment the elevon rests at zero, so ``elevon_peak_deg`` is also its
+    peak deviation from the value before deployment).
+
+    Parameters
+    ----------
+    params : Parameters
+    response : Response
+        A response of :func:`simulate`.
 
     Returns
     -------
     dict
         ``alpha_peak_excursion_deg``: ``max |alpha(t) - alpha(t_d)|``, deg;
         ``elevon_peak_deg``: ``max |delta_e(t)|``, deg;
-        ``elevon_energy``: ``int delta_e^2 dt`` over ``[t_d, t_end]``, rad^2 s.
+        ``elevon_energy``: ``int delta_e^2 dt`` over ``[t_d, t_end]``, rad^2 s;
+        ``elevon_trim_deg``: ``delta_e,trim``, deg;
+        ``elevon_peak_deviation_deg``: ``max |delta_e(t) - delta_e,trim|``, deg;
+        ``elevon_deviation_energy``: ``int (delta_e - delta_e,trim)^2 dt`` over ``[t_d, t_end]``, rad^2 s.
     """
     after = response.t >= params.t_deploy - 1e-12
     t = response.t[after]
     alpha = response.alpha_deg[after]
-    de = np.radians(response.elevon_deg[after])
+    elevon = response.elevon_deg[after]
+    trim = float(response.elevon_trim_deg)
+    de = np.radians(elevon)
     return {
         "alpha_peak_excursion_deg": float(np.max(np.abs(alpha - alpha[0]))),
-        "elevon_peak_deg": float(np.max(np.abs(response.elevon_deg[after]))),
+        "elevon_peak_deg": float(np.max(np.abs(elevon))),
         "elevon_energy": float(np.trapezoid(de**2, t)),
+        "elevon_trim_deg": trim,
+        "elevon_peak_deviation_deg": float(np.max(np.abs(elevon - trim))),
+        "elevon_deviation_energy": float(np.trapezoid((de - np.radians(trim)) ** 2, t)),
     }
 
 

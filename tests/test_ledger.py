@@ -2,7 +2,7 @@
 
 import pytest
 
-from replication import published
+from replication import ledger, published
 from replication.ledger import check_ledger, load_declared
 
 DECLARED = load_declared()
@@ -79,3 +79,45 @@ def test_designs_achieve_their_design_levels(results):
     assert results["stochastic_level"]["MJC"] <= d["MJC"]["gamma_design"]
     assert d["RC"]["K"]["folded"] == d["RC"]["K"]["open"]
     assert d["RC"]["gamma_opt"] >= max(d["SDH"]["gamma_opt"].values())
+
+
+def test_claim_rows_use_the_declared_effort_measure(results):
+    """The ledger's effort claims are judged by published.EFFORT_MEASURE; the other measures are judged beside it."""
+    assert published.EFFORT_MEASURE in published.EFFORT_MEASURES
+    rows = {r["id"]: r for r in results["ledger"]}
+    for gains, prefix in (("designs", ""), ("published_gains", "audit.")):
+        default = ledger.claim_measurements(results, gains)
+        assert default == ledger.claim_measurements(results, gains, published.EFFORT_MEASURE)
+        verdicts = ledger.effort_verdicts(results, gains)
+        assert [v["measure"] for v in verdicts] == list(published.EFFORT_MEASURES)
+        assert [v["default"] for v in verdicts].count(True) == 1
+        for v in verdicts:
+            measured = ledger.claim_measurements(results, gains, v["measure"])
+            for cid in ledger.EFFORT_CLAIMS:
+                assert v[cid]["value"] == measured[cid]
+                assert v[cid]["holds"] == ledger.claim_holds(cid, measured[cid])
+                if v["default"]:
+                    row = rows[prefix + cid]
+                    assert row["reproduced"] == pytest.approx(measured[cid], rel=1e-12)
+                    assert (row["status"] == "reproduced") == v[cid]["holds"]
+        assert default["effort"]["elevon_energy"] == ledger.claim_measurements(results, gains, "elevon_energy")["claim.mjc_less_effort"]
+    # the measures differ where it matters: with the Note's printed gains MJC's peak elevon is well below the others'
+    printed = ledger.claim_measurements(results, "published_gains", "elevon_peak_deg")
+    assert printed["claim.mjc_less_effort"] < 0.7
+    # the reason for the default: the common trim deflection is most of every design's elevon energy
+    for study in (results["simulation"], results["published_gains"]["simulation"]):
+        for design in ("RC", "SDH", "MJC"):
+            m = study["durations"][design]["0.1"]
+            assert m["elevon_deviation_energy"] < 0.5 * m["elevon_energy"]
+    with pytest.raises(KeyError, match="no effort measure"):
+        ledger.claim_measurements(results, "designs", "elevon_volume")
+
+
+def test_a_deviating_effort_row_states_its_measure_and_the_others(results):
+    row = next(r for r in results["ledger"] if r["id"] == "claim.mjc_less_effort")
+    label = published.EFFORT_MEASURES[published.EFFORT_MEASURE].split(",")[0]
+    assert label in row["published"] and "trim deflection is the same for every design" in row["published"]
+    if row["status"] == "deviates":
+        for key in published.EFFORT_MEASURES:
+            if key != published.EFFORT_MEASURE:
+                assert published.EFFORT_MEASURES[key].split(",")[0] in row["reason"]

@@ -6,7 +6,7 @@ from scipy.integrate import solve_ivp
 
 from replication import published
 from replication.augmentation import augmented_plants
-from replication.simulation import deployment_fraction, exogenous_input, initial_state, metrics, simulate
+from replication.simulation import deployment_fraction, elevon_trim, exogenous_input, initial_state, metrics, simulate
 
 
 def test_simulation_matches_radau(params):
@@ -49,3 +49,33 @@ def test_metrics_of_the_designs(params, results):
     m = metrics(params, simulate(params, gains))
     assert m["elevon_energy"] == pytest.approx(study["MJC"]["0.1"]["elevon_energy"], rel=1e-9)
     assert all(v["elevon_energy"] > 0 for d in study.values() for v in d.values())
+
+
+def test_trim_is_the_final_steady_elevon_and_common_to_the_designs(params, results):
+    """The trim is where the elevon settles, and the same for every design (the integrator sets it)."""
+    gains = {"ours": results["designs"], "printed": {n: {"K": published.PRINTED_GAINS[n]} for n in ("RC", "SDH", "MJC")}}
+    trims = [elevon_trim(params, gains[src][n]["K"]) for src in gains for n in ("RC", "SDH", "MJC")]
+    assert max(trims) - min(trims) <= 1e-9 * abs(trims[0])
+    assert trims[0] < -1.0  # the 1-g pull-up needs a trim deflection of several degrees
+    r = simulate(params, results["designs"]["MJC"]["K"], t_end=40.0)
+    assert r.elevon_deg[-1] == pytest.approx(trims[0], rel=1e-8)
+    assert r.elevon_trim_deg == elevon_trim(params, results["designs"]["MJC"]["K"])
+    assert abs(r.elevon_deg[r.t <= params.t_deploy][-1]) < 1e-6  # at rest before the deployment
+
+
+def test_effort_measures_of_a_response(params, results):
+    """Energy, energy of the deviation from trim and the peaks, each recomputed from the response."""
+    r = simulate(params, results["designs"]["SDH"]["K"])
+    m = metrics(params, r)
+    after = r.t >= params.t_deploy - 1e-12
+    t, de, c = r.t[after], np.radians(r.elevon_deg[after]), np.radians(r.elevon_trim_deg)
+    # int (de - c)^2 = int de^2 - 2 c int de + c^2 (t_end - t_d), exactly for the trapezoidal rule
+    expanded = m["elevon_energy"] - 2 * c * np.trapezoid(de, t) + c**2 * (t[-1] - t[0])
+    assert m["elevon_deviation_energy"] == pytest.approx(expanded, rel=1e-9)
+    assert 0 < m["elevon_deviation_energy"] < m["elevon_energy"]
+    assert m["elevon_peak_deviation_deg"] == pytest.approx(np.max(np.abs(r.elevon_deg[after] - r.elevon_trim_deg)))
+    assert m["elevon_peak_deviation_deg"] >= abs(m["elevon_trim_deg"]) - 1e-9  # the elevon starts at zero
+    assert m["elevon_peak_deg"] >= abs(m["elevon_trim_deg"])
+    no_trim = metrics(params, r._replace(elevon_trim_deg=0.0))
+    assert no_trim["elevon_deviation_energy"] == pytest.approx(m["elevon_energy"], rel=1e-12)
+    assert no_trim["elevon_peak_deviation_deg"] == m["elevon_peak_deg"]
