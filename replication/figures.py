@@ -1,8 +1,14 @@
-"""Figs. 1a-1c, drawn reproducibly (fixed SVG ids, no dates or versions in the files).
+"""Figs. 1a-1c, drawn reproducibly (fixed SVG ids, no dates or versions in the files), and the benchmark figures.
 
 Fig. 1a: transition probabilities ``P_11`` (solid) and ``P_12`` (dash-dotted).
 Figs. 1b and 1c: angle of attack and elevon angle, 4.5-7 s, RC dashed, MJC
 dotted, SDH dash-dotted (the Note's line styles).
+
+The benchmark figures (:func:`engine_figure`, :func:`corpus_figure`,
+:func:`montecarlo_figure`, :func:`sweeps_figure`, :func:`stages_figure`) each
+take the table a script of ``benchmarks/`` wrote (the loaded JSON) and return
+a figure; their style (:data:`BENCHMARK_STYLE`) is applied as a context while
+the figure is drawn, not on import.
 """
 
 from __future__ import annotations
@@ -15,7 +21,18 @@ from .markov import transition_probabilities
 from .parameters import Parameters
 from .simulation import simulate
 
-__all__ = ["STYLES", "fig1a", "fig1b_1c", "save"]
+__all__ = [
+    "STYLES",
+    "BENCHMARK_STYLE",
+    "fig1a",
+    "fig1b_1c",
+    "save",
+    "engine_figure",
+    "corpus_figure",
+    "montecarlo_figure",
+    "sweeps_figure",
+    "stages_figure",
+]
 
 STYLES = {"RC": "--", "MJC": ":", "SDH": "-."}
 """Line styles of Figs. 1b and 1c, as in the Note."""
@@ -73,3 +90,286 @@ def save(fig, path_stem: Path) -> list[Path]:
         out.append(path)
     plt.close(fig)
     return out
+
+
+# --------------------------------------------------------------------------------------------
+# the benchmarks (the tables of benchmarks/results/)
+
+BENCHMARK_STYLE = {
+    "figure.dpi": 100,
+    "savefig.dpi": 120,
+    "font.size": 9,
+    "axes.grid": True,
+    "grid.alpha": 0.3,
+    "axes.spines.top": False,
+    "axes.spines.right": False,
+    "legend.fontsize": 8,
+    "legend.frameon": False,
+    "svg.hashsalt": "stoica-yaesh-2002",
+}
+"""The matplotlib settings of the benchmark figures (applied inside each function, as a context)."""
+
+ENGINE_ROUTES = ("lmi6 sdp", "newton walk", "upper proof", "lower proof", "optimal_level", "synthesize")
+"""The routes of ``benchmarks/bench_engine.py``, in the order they are drawn."""
+
+_GREYS = ("0.1", "0.35", "0.55", "0.75", "0.9", "0.98")
+_MARKERS = ("o", "s", "^", "D", "v", "P")
+
+
+def _plain_log(ax) -> None:
+    """A logarithmic y axis labelled in plain numbers (0.05, 0.1, 0.2) instead of powers of ten."""
+    from matplotlib.ticker import FuncFormatter
+
+    ax.set_yscale("log")
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    ax.yaxis.set_minor_formatter(FuncFormatter(lambda v, _: f"{v:g}" if f"{v:.1e}"[0] in "25" else ""))
+
+
+def _bars(ax, groups, series, values, log=True, unit=""):
+    """Grouped bars: ``values[g][s]`` (``None`` skipped) for each group ``g`` and series ``s``."""
+    import numpy as np
+
+    width = 0.8 / max(len(series), 1)
+    x = np.arange(len(groups))
+    for k, name in enumerate(series):
+        heights = [values[g].get(name) for g in groups]
+        xs = [x[i] + (k - (len(series) - 1) / 2) * width for i, h in enumerate(heights) if h is not None]
+        ax.bar(xs, [h for h in heights if h is not None], width, label=name, color=_GREYS[k % len(_GREYS)], edgecolor="k", linewidth=0.5)
+    ax.set_xticks(x, groups)
+    if log:
+        _plain_log(ax)
+    ax.set_ylabel(unit)
+
+
+def _by_size(sizes: dict):
+    """``{N: [(n, value), ...]}`` from ``{"N=1 n=2": value}`` keys (sorted)."""
+    out: dict = {}
+    for key, value in sizes.items():
+        N, n = (int(part.split("=")[1]) for part in key.split())
+        out.setdefault(N, []).append((n, value))
+    return {N: sorted(v) for N, v in sorted(out.items())}
+
+
+def engine_figure(table: dict):
+    """The engine's routes (``benchmarks/results/engine.json``): time per route and problem, scaling, ratio.
+
+    Parameters
+    ----------
+    table : dict
+        The table of ``benchmarks/bench_engine.py``: ``rows`` (per problem,
+        ``seconds`` per route) and ``scaling`` (per ``"N=.. n=.."``, the SDP's
+        and the Newton walk's seconds and their ratio).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Three panels: milliseconds per route and problem (log scale); seconds of
+        the LMI (6) SDP and of the Newton walk against ``n`` for each ``N``;
+        the ratio Newton / SDP against ``n``.
+    """
+    import matplotlib as mpl
+
+    with mpl.rc_context(BENCHMARK_STYLE):
+        fig, (a, b, c) = plt.subplots(1, 3, figsize=(12, 3.6), gridspec_kw={"width_ratios": [1.6, 1, 1]})
+        problems = list(table["rows"])
+        ms = {}
+        for name in problems:
+            seconds = table["rows"][name]["seconds"]
+            ms[name] = {r: 1e3 * v for r in ENGINE_ROUTES for k, v in seconds.items() if k.split(" (")[0] == r}
+        _bars(a, problems, [r for r in ENGINE_ROUTES if any(r in ms[p] for p in problems)], ms, unit="ms (median)")
+        a.set_title("time per route, the Note's problems")
+        a.legend(ncol=2)
+        scaling = table.get("scaling", {})
+        sdp = _by_size({k: v["lmi6 sdp seconds"] for k, v in scaling.items()})
+        newton = _by_size({k: v["newton walk seconds"] for k, v in scaling.items()})
+        ratio = _by_size({k: v["newton / sdp"] for k, v in scaling.items()})
+        for k, N in enumerate(sdp):
+            ns, ys = zip(*sdp[N])
+            b.plot(ns, ys, "-", marker=_MARKERS[k], color="k", label=f"SDP, N = {N}")
+            ns, ys = zip(*newton[N])
+            b.plot(ns, ys, "--", marker=_MARKERS[k], color="0.5", label=f"Newton, N = {N}")
+            ns, ys = zip(*ratio[N])
+            c.plot(ns, ys, "-", marker=_MARKERS[k], color="k", label=f"N = {N}")
+        _plain_log(b)
+        b.set_xlabel("states n")
+        b.set_ylabel("s (median)")
+        b.set_title("scaling: random systems")
+        b.legend(ncol=1)
+        c.axhline(1.0, color="0.5", linewidth=0.8)
+        c.set_xlabel("states n")
+        c.set_ylabel("Newton walk / SDP")
+        c.set_title("the second route against the SDP")
+        c.legend()
+        fig.tight_layout()
+    return fig
+
+
+CORPUS_OUTCOMES = ("solved", "infeasible", "failed", "wrong")
+"""The outcomes of a corpus problem (``replication.mjls.corpus.evaluate``)."""
+
+
+def corpus_figure(table: dict):
+    """The engine on the random corpus (``benchmarks/results/corpus.json``): outcomes and time per size.
+
+    Parameters
+    ----------
+    table : dict
+        The table of ``benchmarks/bench_corpus.py``: ``summary`` with
+        ``counts`` and ``seconds.median_by_size``, and ``records``, each with
+        ``seed, N, n, m, q, outcome, seconds``.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Two panels: the count of each outcome; the seconds of every problem
+        against its number of states ``n``, by number of modes ``N``, with the
+        median per size.
+    """
+    import matplotlib as mpl
+
+    with mpl.rc_context(BENCHMARK_STYLE):
+        fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.6), gridspec_kw={"width_ratios": [1, 1.6]})
+        counts = table["summary"]["counts"]
+        names = [k for k in CORPUS_OUTCOMES if k in counts] + [k for k in counts if k not in CORPUS_OUTCOMES]
+        bars = a.bar(names, [counts[k] for k in names], color="0.6", edgecolor="k", linewidth=0.5)
+        a.bar_label(bars)
+        a.set_ylabel("problems")
+        a.set_title(f"outcomes of {sum(counts.values())} random problems")
+        records = table.get("records", [])
+        modes = sorted({r["N"] for r in records})
+        for k, N in enumerate(modes):
+            mine = [r for r in records if r["N"] == N]
+            xs = [r["n"] + 0.12 * (k - (len(modes) - 1) / 2) for r in mine]
+            b.scatter(xs, [r["seconds"] for r in mine], s=10, marker=_MARKERS[k % len(_MARKERS)], color=_GREYS[k % 4], edgecolor="k", linewidth=0.3, label=f"N = {N}")
+        for N, pts in _by_size(table["summary"]["seconds"]["median_by_size"]).items():
+            ns, ys = zip(*pts)
+            k = modes.index(N) if N in modes else 0
+            b.plot(ns, ys, "-", color="k", linewidth=0.8, marker=_MARKERS[k % len(_MARKERS)], markerfacecolor="none")
+        _plain_log(b)
+        b.set_xlabel("states n")
+        b.set_ylabel("s per problem (lines: median per size)")
+        b.set_title("time of synthesize and its evaluation")
+        b.legend(title="modes")
+        fig.tight_layout()
+    return fig
+
+
+def montecarlo_figure(table: dict):
+    """The vectorised Monte Carlo against a ``solve_ivp`` loop (``benchmarks/results/montecarlo.json``).
+
+    Parameters
+    ----------
+    table : dict
+        The table of ``benchmarks/bench_montecarlo.py``: ``vectorised`` and
+        ``solve_ivp`` (each ``paths``, ``seconds``, ``ms_per_path``),
+        ``speedup_per_path`` and ``targets``.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Two panels: milliseconds per path of each method (log scale), with the
+        speed-up; the seconds of each run against the vectorised run's target.
+    """
+    import matplotlib as mpl
+
+    with mpl.rc_context(BENCHMARK_STYLE):
+        fig, (a, b) = plt.subplots(1, 2, figsize=(9, 3.4))
+        methods = ("solve_ivp", "vectorised")
+        bars = a.bar(methods, [table[m]["ms_per_path"] for m in methods], color=("0.8", "0.3"), edgecolor="k", linewidth=0.5)
+        a.bar_label(bars, fmt="%.3g ms")
+        _plain_log(a)
+        a.set_ylabel("ms per path")
+        a.set_title(f"per path: {table['speedup_per_path']:.0f} times faster")
+        bars = b.bar([f"{m}\n{table[m]['paths']} paths" for m in methods], [table[m]["seconds"] for m in methods], color=("0.8", "0.3"), edgecolor="k", linewidth=0.5)
+        b.bar_label(bars, fmt="%.3g s")
+        target = table.get("targets", {}).get("vectorised_seconds_max")
+        if target is not None:
+            b.axhline(target, color="k", linestyle="--", linewidth=0.8, label=f"target for the vectorised run: {target:g} s")
+            b.legend()
+        b.set_ylabel("s per run")
+        b.set_title("the runs as measured")
+        fig.tight_layout()
+    return fig
+
+
+def sweeps_figure(table: dict):
+    """Certified sweeps (``benchmarks/results/sweeps.json``): the LMI routes, whole sweeps, parallel backends.
+
+    Parameters
+    ----------
+    table : dict
+        The table of ``benchmarks/bench_sweeps.py``: ``lmis_only`` and
+        ``whole_sweep`` per swept parameter (``seconds`` per route), and
+        ``backends`` (``seconds`` per backend, cold and warm).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Three panels: seconds per point of the LMIs by route and parameter;
+        seconds of the whole sweep, rebuilt against compiled; seconds of one
+        sweep per backend, cold and warm.
+    """
+    import matplotlib as mpl
+
+    with mpl.rc_context(BENCHMARK_STYLE):
+        fig, (a, b, c) = plt.subplots(1, 3, figsize=(12, 3.6))
+        params = list(table["lmis_only"])
+        per_point = {p: table["lmis_only"][p]["seconds_per_point"] for p in params}
+        _bars(a, params, ["rebuild", "compiled", "structured"], per_point, log=False, unit="s per point")
+        a.set_title(f"the LMIs alone, {table['points']} points")
+        a.legend()
+        whole = {p: table["whole_sweep"][p]["seconds"] for p in table.get("whole_sweep", {})}
+        _bars(b, list(whole), ["rebuild", "compiled"], whole, log=False, unit="s per sweep")
+        b.set_title("the whole certified sweep")
+        b.legend()
+        backends = table.get("backends", {})
+        names = sorted({k.rsplit(" (", 1)[0] for k in backends})
+        runs = {n: {w: backends[f"{n} ({w})"]["seconds"] for w in ("cold", "warm") if f"{n} ({w})" in backends} for n in names}
+        _bars(c, [n.replace(" ", "\n", 1) for n in names], ["cold", "warm"], {n.replace(" ", "\n", 1): runs[n] for n in names}, log=False, unit="s per sweep")
+        c.set_title("one sweep, per backend")
+        c.legend()
+        fig.tight_layout()
+    return fig
+
+
+def stages_figure(table: dict, after: dict | None = None):
+    """The stages of the replication (``benchmarks/results/stages.json``), in process and as ``replicate run``.
+
+    Parameters
+    ----------
+    table : dict
+        The table of ``benchmarks/bench_stages.py``: ``"compute: stages (s)"``
+        and ``"run: timings.json (s)"``.
+    after : dict, optional
+        A second table of the same script, measured later: its in-process
+        stages are drawn beside the first (before and after).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Horizontal bars, seconds per stage: in process, as the command line
+        ran it, and (with ``after``) in process afterwards.
+    """
+    import matplotlib as mpl
+    import numpy as np
+
+    series = {"in process": table.get("compute: stages (s)", {}), "replicate run": table.get("run: timings.json (s)") or {}}
+    if after is not None:
+        series["in process, after"] = after.get("compute: stages (s)", {})
+    stages = []
+    for values in series.values():
+        stages += [k for k in values if k not in stages and not k.startswith("total")]
+    with mpl.rc_context(BENCHMARK_STYLE):
+        fig, ax = plt.subplots(figsize=(8, 0.2 * len(stages) * len(series) + 1.2))
+        y = np.arange(len(stages))
+        height = 0.8 / len(series)
+        for k, (name, values) in enumerate(series.items()):
+            ys = [y[i] + (k - (len(series) - 1) / 2) * height for i, st in enumerate(stages) if st in values]
+            ax.barh(ys, [values[st] for st in stages if st in values], height, label=name, color=_GREYS[k], edgecolor="k", linewidth=0.5)
+        ax.set_yticks(y, stages)
+        ax.invert_yaxis()
+        ax.set_xlabel("s")
+        ax.set_title("time per stage")
+        ax.legend()
+        fig.tight_layout()
+    return fig

@@ -1,0 +1,267 @@
+"""The benchmark tables of ``benchmarks/results/`` as the book's Performance chapter shows them.
+
+Each script of ``benchmarks/`` writes one JSON table. For each, this module
+gives a short table (:func:`engine_table` and the others: a header and rows
+of numbers) and one sentence of conclusion computed from the numbers
+(:func:`engine_conclusion` and the others); the figures are in
+:mod:`replication.figures`. Nothing here measures anything: the tables are
+read as the scripts wrote them.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import statistics
+import subprocess
+from pathlib import Path
+
+__all__ = [
+    "BENCHMARKS",
+    "load_tables",
+    "measured_on",
+    "engine_table",
+    "engine_conclusion",
+    "corpus_table",
+    "corpus_conclusion",
+    "montecarlo_table",
+    "montecarlo_conclusion",
+    "sweeps_table",
+    "sweeps_conclusion",
+    "stages_table",
+    "stages_conclusion",
+]
+
+BENCHMARKS = ("engine", "corpus", "montecarlo", "sweeps", "stages")
+"""The benchmark tables, by the stem of their file in ``benchmarks/results/`` (the script is ``bench_<stem>.py``)."""
+
+
+def load_tables(folder) -> dict:
+    """Every table of :data:`BENCHMARKS` in ``folder``, ``None`` for one that is missing.
+
+    Parameters
+    ----------
+    folder : str or pathlib.Path
+        The folder of the tables (``benchmarks/results``).
+
+    Returns
+    -------
+    dict
+        ``{stem: table or None}``, plus any further ``*.json`` of the folder under its stem.
+    """
+    folder = Path(folder)
+    out = {name: None for name in BENCHMARKS}
+    for path in sorted(folder.glob("*.json")):
+        out[path.stem] = json.loads(path.read_text())
+    return out
+
+
+def measured_on(table: dict | None, path) -> str | None:
+    """The date a table was measured: its ``measured`` field, else the date of the commit that last wrote the file.
+
+    Parameters
+    ----------
+    table : dict or None
+        The loaded table.
+    path : str or pathlib.Path
+        Its file (for the commit date when the table records no date).
+
+    Returns
+    -------
+    str or None
+        ``YYYY-MM-DD``; ``None`` if neither the table nor git tells (for example outside a clone).
+    """
+    if table and isinstance(table.get("measured"), str):
+        return table["measured"][:10]
+    path = Path(path)
+    try:
+        proc = subprocess.run(["git", "log", "-1", "--format=%cs", "--", path.name], cwd=path.parent, capture_output=True, text=True, timeout=10)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return proc.stdout.strip() or None
+
+
+def _ms(seconds: float) -> float:
+    return 1e3 * seconds
+
+
+# --------------------------------------------------------------------------------------------
+# engine.json
+
+
+def _route(seconds: dict, route: str):
+    return next((v for k, v in seconds.items() if k.split(" (")[0] == route), None)
+
+
+def engine_table(table: dict) -> tuple[list[str], list[list]]:
+    """Per problem of the Note: the proven bracket, its width, and the milliseconds of each route.
+
+    Returns
+    -------
+    (list of str, list of list)
+        The header and the rows (numbers, ``None`` where a route was not run).
+    """
+    from .figures import ENGINE_ROUTES
+
+    header = ["problem", "gamma (proven upper)", "bracket width (rel.)"] + [f"{r} [ms]" for r in ENGINE_ROUTES]
+    rows = []
+    for name, row in table["rows"].items():
+        lower, upper = row["gamma"]["optimal_level"]
+        rows.append([name, upper, (upper - lower) / upper] + [None if (v := _route(row["seconds"], r)) is None else _ms(v) for r in ENGINE_ROUTES])
+    return header, rows
+
+
+def engine_conclusion(table: dict) -> str:
+    """One sentence: what synthesis costs on the Note's problems, and how the Newton walk scales against the SDP."""
+    syn = [row["seconds"]["synthesize"] for row in table["rows"].values() if "synthesize" in row["seconds"]]
+    scaling = table.get("scaling", {})
+    ratios = {k: v["newton / sdp"] for k, v in scaling.items()}
+    sentence = f"On the Note's problems a whole synthesis (bracket, SDP estimate, gains and their certified level) takes {min(syn):.2f}-{max(syn):.2f} s"
+    if ratios:
+        faster = [k for k, r in ratios.items() if r < 1]
+        worst = max(v["rel. difference"] for v in scaling.values())
+        by_modes: dict = {}
+        for k, r in ratios.items():
+            by_modes.setdefault(int(k.split()[0].split("=")[1]), []).append(r)
+        trend = ", ".join(f"{statistics.median(v):.2f} at N = {N}" for N, v in sorted(by_modes.items()))
+        sentence += (
+            f"; on random systems the Newton walk takes {min(ratios.values()):.2f}-{max(ratios.values()):.2f} times the time of the LMI (6) SDP "
+            f"(median {trend}: {'faster than the SDP in ' + str(len(faster)) + ' of ' + str(len(ratios)) + ' sizes' if faster else 'never faster than the SDP'}), "
+            f"and the two agree within {worst:.1e} relative"
+        )
+    return sentence + "."
+
+
+# --------------------------------------------------------------------------------------------
+# corpus.json
+
+
+def corpus_table(table: dict) -> tuple[list[str], list[list]]:
+    """The corpus's summary: the count of each outcome, the widest bracket, the times.
+
+    Parameters
+    ----------
+    table : dict
+        The table of ``benchmarks/bench_corpus.py`` (``summary`` with ``counts``
+        and ``seconds``; the other fields of the summary are shown when present).
+
+    Returns
+    -------
+    (list of str, list of list)
+        The header and the rows ``[measurement, value]``.
+    """
+    s = table["summary"]
+    rows = [[f"problems {k}", v] for k, v in s["counts"].items()]
+    for key, label in (("solved_fraction", "solved / (all - infeasible)"), ("widest_bracket", "widest proven bracket (rel.)"), ("widest_gains_bracket", "widest bracket of the gains' level (rel.)")):
+        if s.get(key) is not None:
+            rows.append([label, s[key]])
+    if isinstance(s.get("lmi6"), dict):
+        rows.append(["LMI (6) SDP outside the proven bracket", s["lmi6"].get("outside_the_proven_bracket")])
+    sec = s["seconds"]
+    for key in ("median", "max", "total"):
+        if key in sec:
+            rows.append([f"seconds per problem, {key}" if key != "total" else "seconds, total", sec[key]])
+    return ["measurement", "value"], rows
+
+
+def corpus_conclusion(table: dict) -> str:
+    """One sentence: how many problems the engine solved, how many it got wrong, and the time per problem."""
+    s = table["summary"]
+    c = s["counts"]
+    total = sum(c.values())
+    sizes = s["seconds"]["median_by_size"]
+    slowest = max(sizes, key=sizes.get) if sizes else None
+    sentence = (
+        f"Of {total} random jump systems the engine solved {c.get('solved', 0)} with both bounds proven, found {c.get('infeasible', 0)} infeasible, "
+        f"failed on {c.get('failed', 0)} and got {c.get('wrong', 0)} wrong"
+    )
+    if "median" in s["seconds"]:
+        sentence += f"; the median problem took {s['seconds']['median']:.2f} s"
+    if slowest is not None:
+        sentence += f", the slowest size ({slowest}) {sizes[slowest]:.2f} s at the median"
+    return sentence + "."
+
+
+# --------------------------------------------------------------------------------------------
+# montecarlo.json
+
+
+def montecarlo_table(table: dict) -> tuple[list[str], list[list]]:
+    """The two methods side by side: paths, seconds, milliseconds per path."""
+    rows = [[m, table[m]["paths"], table[m]["seconds"], table[m]["ms_per_path"]] for m in ("vectorised", "solve_ivp")]
+    return ["method", "paths", "seconds", "ms per path"], rows
+
+
+def montecarlo_conclusion(table: dict) -> str:
+    """One sentence: the speed-up per path against its target, and the agreement of the energies."""
+    target = table.get("targets", {}).get("speedup_min")
+    met = "" if target is None else f" ({'above' if table['speedup_per_path'] >= target else 'below'} the target of {target:g})"
+    return (
+        f"The vectorised Monte Carlo integrates a path in {table['vectorised']['ms_per_path']:.3g} ms, {table['speedup_per_path']:.0f} times faster than "
+        f"solve_ivp{met}, and the energies of the paths both integrate agree within {table['max_relative_energy_difference']:.1e} relative."
+    )
+
+
+# --------------------------------------------------------------------------------------------
+# sweeps.json
+
+
+def sweeps_table(table: dict) -> tuple[list[str], list[list]]:
+    """Per swept parameter: the LMIs' speed-ups (rebuilt over compiled, over structured) and the whole sweep's."""
+    header = ["parameter", "LMIs: rebuild / compiled", "LMIs: rebuild / structured", "whole sweep: rebuild / compiled", "certified"]
+    rows = []
+    for p, row in table["lmis_only"].items():
+        whole = table.get("whole_sweep", {}).get(p, {})
+        certified = all(whole.get("certified", {}).values()) if whole else None
+        rows.append([p, row["ratio_rebuild_over_compiled"], row["ratio_rebuild_over_structured"], whole.get("ratio_rebuild_over_compiled"), certified])
+    return header, rows
+
+
+def sweeps_conclusion(table: dict) -> str:
+    """One sentence: what compiling the LMIs buys, for the LMIs and for the whole sweep, and the fastest backend."""
+    lmis = [row["ratio_rebuild_over_compiled"] for row in table["lmis_only"].values()]
+    whole = [row["ratio_rebuild_over_compiled"] for row in table.get("whole_sweep", {}).values()]
+    gm = math.exp(statistics.fmean(math.log(r) for r in lmis))
+    sentence = f"Compiling the LMIs once makes solving them {gm:.2f} times faster (geometric mean over the parameters)"
+    if whole:
+        gw = math.exp(statistics.fmean(math.log(r) for r in whole))
+        share = statistics.median(table["lmis_only"][p]["seconds"]["rebuild"] / w["seconds"]["rebuild"] for p, w in table["whole_sweep"].items() if p in table["lmis_only"])
+        sentence += f", but a whole certified sweep only {gw:.2f} times: the LMIs are {100 * share:.0f} % of a sweep's time (median), the rest is the other work of each point"
+    backends = table.get("backends", {})
+    warm = {k: v["seconds"] for k, v in backends.items() if k.endswith("(warm)")}
+    if warm:
+        best = min(warm, key=warm.get)
+        seq = next((v for k, v in warm.items() if k.startswith("sequential")), None)
+        same = all(v.get("identical_to_sequential") for v in backends.values())
+        sentence += f"; warm, the fastest backend is {best.removesuffix(' (warm)')} at {warm[best]:.2f} s"
+        if seq is not None:
+            sentence += f" against {seq:.2f} s sequentially"
+        sentence += ", with results identical to the sequential run" if same else ", but not every backend's results are identical to the sequential run"
+    return sentence + "."
+
+
+# --------------------------------------------------------------------------------------------
+# stages.json
+
+
+def stages_table(table: dict, after: dict | None = None) -> tuple[list[str], list[list]]:
+    """Seconds per stage, in process and as ``replicate run`` wrote them (and in process afterwards, with ``after``)."""
+    compute = table.get("compute: stages (s)", {})
+    run = table.get("run: timings.json (s)") or {}
+    later = None if after is None else after.get("compute: stages (s)", {})
+    stages = list(compute) + [k for k in run if k not in compute] + ([k for k in later if k not in compute and k not in run] if later else [])
+    header = ["stage", "in process [s]", "replicate run [s]"] + (["in process, after [s]"] if later is not None else [])
+    rows = [[st, compute.get(st), run.get(st)] + ([later.get(st)] if later is not None else []) for st in stages]
+    total = ["total", table.get("compute: total (s)"), table.get("run: wall time (s)")] + ([after.get("compute: total (s)")] if later is not None else [])
+    return header, rows + [total]
+
+
+def stages_conclusion(table: dict) -> str:
+    """One sentence: the time of the computation, its largest stage, and the command's wall time."""
+    compute = table.get("compute: stages (s)", {})
+    total = table.get("compute: total (s)") or sum(compute.values())
+    largest = max(compute, key=compute.get)
+    sentence = f"In process the computation takes {total:.1f} s, the largest stage being {largest} ({100 * compute[largest] / total:.0f} %)"
+    if table.get("run: wall time (s)") is not None:
+        sentence += f"; replicate run takes {table['run: wall time (s)']:.1f} s wall time, imports, second column and outputs included"
+    return sentence + "."
