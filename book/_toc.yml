@@ -15,4 +15,5 @@ chapters:
   - file: 12_montecarlo
   - file: 14_engine
   - file: 13_performance
+  - file: 15_numerics
   - file: 09_reproducibility
