@@ -24,6 +24,8 @@ from .simulation import simulate
 __all__ = [
     "STYLES",
     "BENCHMARK_STYLE",
+    "ENGINE_ROUTES",
+    "CORPUS_OUTCOMES",
     "fig1a",
     "fig1b_1c",
     "save",

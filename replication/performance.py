@@ -96,6 +96,11 @@ def _route(seconds: dict, route: str):
 def engine_table(table: dict) -> tuple[list[str], list[list]]:
     """Per problem of the Note: the proven bracket, its width, and the milliseconds of each route.
 
+    Parameters
+    ----------
+    table : dict
+        The loaded table of ``benchmarks/bench_engine.py``.
+
     Returns
     -------
     (list of str, list of list)
@@ -112,7 +117,18 @@ def engine_table(table: dict) -> tuple[list[str], list[list]]:
 
 
 def engine_conclusion(table: dict) -> str:
-    """One sentence: what synthesis costs on the Note's problems, and how the Newton walk scales against the SDP."""
+    """One sentence: what synthesis costs on the Note's problems, and how the Newton walk scales against the SDP.
+
+    Parameters
+    ----------
+    table : dict
+        The loaded table of ``benchmarks/bench_engine.py``.
+
+    Returns
+    -------
+    str
+        The sentence, ending in a full stop.
+    """
     syn = [row["seconds"]["synthesize"] for row in table["rows"].values() if "synthesize" in row["seconds"]]
     scaling = table.get("scaling", {})
     ratios = {k: v["newton / sdp"] for k, v in scaling.items()}
@@ -165,7 +181,18 @@ def corpus_table(table: dict) -> tuple[list[str], list[list]]:
 
 
 def corpus_conclusion(table: dict) -> str:
-    """One sentence: how many problems the engine solved, how many it got wrong, and the time per problem."""
+    """One sentence: how many problems the engine solved, how many it got wrong, and the time per problem.
+
+    Parameters
+    ----------
+    table : dict
+        The loaded table of ``benchmarks/bench_corpus.py``.
+
+    Returns
+    -------
+    str
+        The sentence, ending in a full stop.
+    """
     s = table["summary"]
     c = s["counts"]
     total = sum(c.values())
@@ -187,13 +214,35 @@ def corpus_conclusion(table: dict) -> str:
 
 
 def montecarlo_table(table: dict) -> tuple[list[str], list[list]]:
-    """The two methods side by side: paths, seconds, milliseconds per path."""
+    """The two methods side by side: paths, seconds, milliseconds per path.
+
+    Parameters
+    ----------
+    table : dict
+        The loaded table of ``benchmarks/bench_montecarlo.py``.
+
+    Returns
+    -------
+    (list of str, list of list)
+        The header and the rows.
+    """
     rows = [[m, table[m]["paths"], table[m]["seconds"], table[m]["ms_per_path"]] for m in ("vectorised", "solve_ivp")]
     return ["method", "paths", "seconds", "ms per path"], rows
 
 
 def montecarlo_conclusion(table: dict) -> str:
-    """One sentence: the speed-up per path against its target, and the agreement of the energies."""
+    """One sentence: the speed-up per path against its target, and the agreement of the energies.
+
+    Parameters
+    ----------
+    table : dict
+        The loaded table of ``benchmarks/bench_montecarlo.py``.
+
+    Returns
+    -------
+    str
+        The sentence, ending in a full stop.
+    """
     target = table.get("targets", {}).get("speedup_min")
     met = "" if target is None else f" ({'above' if table['speedup_per_path'] >= target else 'below'} the target of {target:g})"
     return (
@@ -207,7 +256,18 @@ def montecarlo_conclusion(table: dict) -> str:
 
 
 def sweeps_table(table: dict) -> tuple[list[str], list[list]]:
-    """Per swept parameter: the LMIs' speed-ups (rebuilt over compiled, over structured) and the whole sweep's."""
+    """Per swept parameter: the LMIs' speed-ups (rebuilt over compiled, over structured) and the whole sweep's.
+
+    Parameters
+    ----------
+    table : dict
+        The loaded table of ``benchmarks/bench_sweeps.py``.
+
+    Returns
+    -------
+    (list of str, list of list)
+        The header and the rows.
+    """
     header = ["parameter", "LMIs: rebuild / compiled", "LMIs: rebuild / structured", "whole sweep: rebuild / compiled", "certified"]
     rows = []
     for p, row in table["lmis_only"].items():
@@ -218,7 +278,18 @@ def sweeps_table(table: dict) -> tuple[list[str], list[list]]:
 
 
 def sweeps_conclusion(table: dict) -> str:
-    """One sentence: what compiling the LMIs buys, for the LMIs and for the whole sweep, and the fastest backend."""
+    """One sentence: what compiling the LMIs buys, for the LMIs and for the whole sweep, and the fastest backend.
+
+    Parameters
+    ----------
+    table : dict
+        The loaded table of ``benchmarks/bench_sweeps.py``.
+
+    Returns
+    -------
+    str
+        The sentence, ending in a full stop.
+    """
     lmis = [row["ratio_rebuild_over_compiled"] for row in table["lmis_only"].values()]
     whole = [row["ratio_rebuild_over_compiled"] for row in table.get("whole_sweep", {}).values()]
     gm = math.exp(statistics.fmean(math.log(r) for r in lmis))
@@ -245,7 +316,20 @@ def sweeps_conclusion(table: dict) -> str:
 
 
 def stages_table(table: dict, after: dict | None = None) -> tuple[list[str], list[list]]:
-    """Seconds per stage, in process and as ``replicate run`` wrote them (and in process afterwards, with ``after``)."""
+    """Seconds per stage, in process and as ``replicate run`` wrote them (and in process afterwards, with ``after``).
+
+    Parameters
+    ----------
+    table : dict
+        The loaded table of ``benchmarks/bench_stages.py``.
+    after : dict, optional
+        A later table of the same script: its in-process stages as a last column.
+
+    Returns
+    -------
+    (list of str, list of list)
+        The header and the rows (``None`` where a stage was not timed), the totals last.
+    """
     compute = table.get("compute: stages (s)", {})
     run = table.get("run: timings.json (s)") or {}
     later = None if after is None else after.get("compute: stages (s)", {})
@@ -257,7 +341,18 @@ def stages_table(table: dict, after: dict | None = None) -> tuple[list[str], lis
 
 
 def stages_conclusion(table: dict) -> str:
-    """One sentence: the time of the computation, its largest stage, and the command's wall time."""
+    """One sentence: the time of the computation, its largest stage, and the command's wall time.
+
+    Parameters
+    ----------
+    table : dict
+        The loaded table of ``benchmarks/bench_stages.py``.
+
+    Returns
+    -------
+    str
+        The sentence, ending in a full stop.
+    """
     compute = table.get("compute: stages (s)", {})
     total = table.get("compute: total (s)") or sum(compute.values())
     largest = max(compute, key=compute.get)

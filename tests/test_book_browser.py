@@ -55,6 +55,7 @@ PAGES = {
     "01_plant": 1,  # matplotlib figure
     "04_designs": 0,
     "08_ledger": 0,
+    "13_performance": 4,  # a figure per benchmark table present (engine, Monte Carlo, sweeps, stages; corpus when measured)
 }
 
 
