@@ -21,6 +21,7 @@ status, ``ledger.verify`` verifies a results file, ``ledger.tables`` writes
 """
 
 from .rows import (
+    EFFORT_CLAIMS,
     FIELDS,
     GROUPS,
     INPUT_TOL,
@@ -32,6 +33,7 @@ from .rows import (
     check_ledger,
     claim_holds,
     claim_measurements,
+    effort_verdicts,
     group,
     load_declared,
     lookup,
@@ -63,6 +65,8 @@ __all__ = [
     "claim_holds",
     "claim_measurements",
     "differences",
+    "EFFORT_CLAIMS",
+    "effort_verdicts",
     "group",
     "load_declared",
     "lookup",

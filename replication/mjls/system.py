@@ -19,6 +19,7 @@ from ..markov import validate_generator
 
 __all__ = ["JumpSystem", "Mode", "validate_generator"]
 
+
 class Mode(NamedTuple):
     """The matrices of one mode of Eq. (1) (the Note writes ``L`` for ``C``)."""
 
