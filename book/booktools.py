@@ -136,28 +136,19 @@ PER_BUILD = Path(__file__).resolve().parent / "_build" / ".per_build"
 """Where :func:`per_build` keeps the results of the current build."""
 
 
-def _source_digest() -> str:
-    import replication
-
-    digest = hashlib.sha256()
-    root = Path(replication.__file__).resolve().parent
-    for path in sorted(root.rglob("*")):
-        if path.suffix in (".py", ".json", ".toml") and "__pycache__" not in path.parts:
-            digest.update(str(path.relative_to(root)).encode())
-            digest.update(path.read_bytes())
-    return digest.hexdigest()
-
-
 def per_build(name: str, fn, *args, **kwargs):
     """``fn(*args, **kwargs)``, computed once per book build and shared by its pages.
 
     The notebooks of one build are kernels started by the same Sphinx process, so
-    the parent process id identifies the build; the key also holds a digest of the
-    package's source and the arguments, so a changed package or parameter is
-    recomputed. Nothing outlives the build: the folder of an earlier build is
-    removed when a new build stores its first result.
+    the parent process id identifies the build; the key also holds the package's
+    source digest (:func:`replication.artefacts.source_digest`, the one that decides
+    whether any stored artefact is current) and the arguments, so a changed package
+    or parameter is recomputed. Nothing outlives the build: the folder of an earlier
+    build is removed when a new build stores its first result.
     """
-    key = hashlib.sha256(f"{_source_digest()}|{name}|{args!r}|{sorted(kwargs.items())!r}".encode()).hexdigest()[:20]
+    from replication.artefacts import source_digest
+
+    key = hashlib.sha256(f"{source_digest()}|{name}|{args!r}|{sorted(kwargs.items())!r}".encode()).hexdigest()[:20]
     folder = PER_BUILD / f"build-{os.getppid()}"
     path = folder / f"{name}-{key}.pkl"
     if path.is_file():
