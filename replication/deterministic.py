@@ -8,6 +8,7 @@ frequency sweep refined around its peak.
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import control
@@ -15,9 +16,11 @@ import numpy as np
 from scipy.optimize import minimize_scalar
 
 from .augmentation import AugmentedPlant
+from .parameters import MODES
+from .tables import design_level, number
 from .theorem import closed_loop
 
-__all__ = ["HinfNorm", "hinf_norm", "frequency_sweep_norm", "closed_loop_norm", "SWEEP_RTOL"]
+__all__ = ["HinfNorm", "hinf_norm", "frequency_sweep_norm", "closed_loop_norm", "SWEEP_RTOL", "stable", "below_design", "ranking_holds", "sweep_agreement"]
 
 SWEEP_RTOL = 1e-6
 """Agreement required between ``ab13dd`` and the refined frequency sweep."""
@@ -98,3 +101,75 @@ def hinf_norm(sys: control.StateSpace) -> HinfNorm:
 def closed_loop_norm(plant: AugmentedPlant, K) -> HinfNorm:
     """H-infinity norm from ``w`` to ``z`` of one mode's closed loop, Eq. (3)."""
     return hinf_norm(closed_loop(plant, K))
+
+
+# --------------------------------------------------------------------------------------------
+# the comparison as results.json holds it (``results["deterministic_hinf"]``, the norms of
+# this replication's gains, and ``results["published_gains"]["deterministic_hinf"]``)
+
+
+def stable(norm) -> bool:
+    """Is the closed loop of a norm, as ``results.json`` holds it, stable?
+
+    Parameters
+    ----------
+    norm : float or str
+        A norm of :func:`closed_loop_norm` (``"inf"`` for an unstable closed loop).
+
+    Returns
+    -------
+    bool
+        The norm is finite.
+    """
+    return math.isfinite(number(norm))
+
+
+def below_design(results: dict) -> int:
+    """How many of this replication's norms are at or below the level their gains were designed for.
+
+    Parameters
+    ----------
+    results : dict
+        The results of :func:`replication.pipeline.replicate` (or ``compute``).
+
+    Returns
+    -------
+    int
+        Count over the designs and wing states (at most 6).
+    """
+    norms = results["deterministic_hinf"]
+    return sum(number(norms[d][m]) <= design_level(results, d, m) for d in norms for m in MODES)
+
+
+def ranking_holds(norms: dict) -> bool:
+    """Does the Note's deterministic ranking, SDH <= MJC < RC in both wing states, hold for these norms?
+
+    Parameters
+    ----------
+    norms : dict
+        ``{design: {mode: norm}}`` (``results["deterministic_hinf"]`` or that of the printed gains).
+
+    Returns
+    -------
+    bool
+    """
+    v = {d: {m: number(norms[d][m]) for m in MODES} for d in ("RC", "SDH", "MJC")}
+    return all(v["SDH"][m] <= v["MJC"][m] < v["RC"][m] for m in MODES)
+
+
+def sweep_agreement(results: dict, prefix: str = "deterministic_hinf.") -> float:
+    """The largest relative difference between ``ab13dd`` and the refined frequency sweep.
+
+    Parameters
+    ----------
+    results : dict
+        Results with their ``verification`` entries.
+    prefix : str
+        Which norms: this replication's gains (default) or ``"published_gains.deterministic_hinf."``.
+
+    Returns
+    -------
+    float
+        Over the stable closed loops (each of which was checked to :data:`SWEEP_RTOL`).
+    """
+    return max(number(c["agreement"]) for c in results["verification"] if c["quantity"].startswith(prefix))

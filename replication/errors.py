@@ -16,6 +16,7 @@ __all__ = [
     "print_error",
     "failure_context",
     "brief",
+    "short_error",
     "shown",
     "EXIT_CHECK_FAILED",
     "EXIT_BAD_INPUT",
@@ -105,6 +106,33 @@ def brief(message: str, limit: int = BRIEF_CHARS) -> str:
     text = text.replace("\x01", "(").replace("\x02", ")")
     text = text.split("; ")[0].strip() or " ".join(str(message).split())
     return text if len(text) <= limit else text[: limit - 3].rstrip() + "..."
+
+
+def short_error(message: str, attempts: int = 1) -> str:
+    """A failure message cut to its first ``attempts`` ``;``-separated attempts, with the count of the rest.
+
+    A certified solve that failed lists every attempt; the first names what went wrong.
+
+    Parameters
+    ----------
+    message : str
+    attempts : int
+        How many attempts to keep.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> short_error("a failed; b failed; c failed")
+    'a failed; … (2 further attempts)'
+    """
+    parts = [p.strip() for p in str(message).split("; ")]
+    if len(parts) <= attempts:
+        return str(message)
+    rest = len(parts) - attempts
+    return "; ".join(parts[:attempts]) + f"; … ({rest} further attempt{'s' if rest > 1 else ''})"
 
 
 def _numerical(exc: BaseException) -> bool:

@@ -25,13 +25,32 @@ from . import artefacts, published
 from .augmentation import AugmentedPlant, augmented_plants
 from .design import jump_system
 from .deterministic import closed_loop_norm
-from .errors import ConfigError
+from .errors import ConfigError, short_error
 from .mjls import optimal_level
 from .parameters import MODES, Parameters
+from .plant import plant_matrices
 from .riccati import sdh_riccati_gamma
 from .stochastic import stochastic_level
+from .tables import number
 
-__all__ = ["NOTE_READING", "reading_spec", "ReadingSpec", "REGISTRY", "REPORTS", "evaluate_reading", "run_registry", "free_fit", "forensics", "conclusion", "load_or_compute"]
+__all__ = [
+    "NOTE_READING",
+    "reading_spec",
+    "ReadingSpec",
+    "REGISTRY",
+    "REPORTS",
+    "evaluate_reading",
+    "run_registry",
+    "free_fit",
+    "forensics",
+    "conclusion",
+    "load_or_compute",
+    "incomputable",
+    "failure_summary",
+    "fit_entries",
+    "fit_z_scores",
+    "fit_evidence",
+]
 
 REPORTS = {
     "gamma": lambda g: g,
@@ -406,3 +425,171 @@ def load_or_compute(path="figures/forensics.json", progress=None) -> dict:
 
     study, loaded = artefacts.load_or_compute(path, compute, lambda s: [r["id"] for r in s.get("readings", [])] == [spec.id for spec in REGISTRY])
     return {**study, "loaded": loaded}
+
+
+# --------------------------------------------------------------------------------------------
+# reading the study (``figures/forensics.json``): what the book shows of it
+
+
+def incomputable(reading: dict) -> list[dict]:
+    """Why each printed figure that reading ``reading`` could not score (an infinite error) was not computed.
+
+    Parameters
+    ----------
+    reading : dict
+        One reading of the study (:func:`evaluate_reading`, as ``forensics.json`` holds it).
+
+    Returns
+    -------
+    list of dict
+        ``{"cause", "message", "figures"}`` per distinct cause, in the order of
+        :data:`TARGET_IDS`: ``cause`` is ``"certified solve failed"`` (``message``: the
+        failure's first attempt, :func:`replication.errors.short_error`), ``"closed loop
+        unstable with the printed gain"``, ``"not mean-square stable with the printed
+        gains"``, or the value itself (``"optimum ..."``, ``"norm ..."``, ``"level ..."``:
+        not a positive finite number); ``figures`` the ids of the printed figures.
+    """
+    res, causes = reading["results"], {}
+    pg = res["published_gains"]
+    for pid in TARGET_IDS:
+        if not math.isinf(number(reading["errors"][pid])):
+            continue
+        kind, design, *mode = pid.split(".")
+        message = None
+        if kind == "gamma_opt":
+            failed = res["gamma_opt_failures"].get(pid)
+            cause, message = ("certified solve failed", short_error(failed)) if failed is not None else (f"optimum {res['gamma_opt'].get(pid)}", None)
+        else:
+            value = pg["deterministic_hinf"][design] if kind == "hinf" else pg["stochastic_level"][design]
+            if kind == "hinf" and isinstance(value, dict):
+                value = value[mode[0]]
+            if isinstance(value, str) and value not in ("inf", "-inf", "nan"):
+                cause, message = "certified solve failed", short_error(value)
+            elif value == "inf" or value == math.inf:
+                cause = "closed loop unstable with the printed gain" if kind == "hinf" else "not mean-square stable with the printed gains"
+            else:
+                cause = f"{'norm' if kind == 'hinf' else 'level'} {value}"
+        causes.setdefault((cause, message), []).append(pid)
+    return [{"cause": c, "message": m, "figures": figures} for (c, m), figures in causes.items()]
+
+
+def failure_summary(readings: list[dict]) -> dict:
+    """Which readings leave figures incomputable, and why, over the whole study.
+
+    Parameters
+    ----------
+    readings : list of dict
+        The readings of the study.
+
+    Returns
+    -------
+    dict
+        ``incomputable``: the ids of the readings with an infinite largest error;
+        ``unstable``: those with a figure not computed for another reason than a failed
+        certified solve (the printed gains do not stabilise the reading's model);
+        ``solver_only``: those whose only cause is a failed solve (sorted);
+        ``design_failed``: those with a design that failed its checks.
+    """
+    unstable, solver = [], set()
+    for r in readings:
+        causes = {c["cause"] for c in incomputable(r)}
+        if causes - {"certified solve failed"}:
+            unstable.append(r["id"])
+        if "certified solve failed" in causes:
+            solver.add(r["id"])
+    return {
+        "incomputable": [r["id"] for r in readings if math.isinf(number(r["max_rel_error"]))],
+        "unstable": unstable,
+        "solver_only": sorted(solver - set(unstable)),
+        "design_failed": [r["id"] for r in readings if r["results"]["design_failures"]],
+    }
+
+
+def fit_entries(params: Parameters) -> dict:
+    """The entries the free fit moves (:data:`FIT_PARAMETERS`), as the model under ``params`` has them.
+
+    Parameters
+    ----------
+    params : Parameters
+        The as-printed parameters, or a reading of them.
+
+    Returns
+    -------
+    dict
+        ``{"folded.Ca_w": ..., "folded.Ca_q": ..., "folded.Da": ..., "open.Ca_w": ...}``.
+    """
+    out = {}
+    for mode in MODES:
+        m = plant_matrices(params, mode)
+        out |= {f"{mode}.Ca_w": float(m.C_a[0, 0]), f"{mode}.Ca_q": float(m.C_a[0, 1]), f"{mode}.Da": float(m.D_a[0, 0])}
+    return out
+
+
+def fit_z_scores(fit: dict, entries: dict) -> dict:
+    """How far each fitted entry lies from ``entries``, in the fit's one-sigma uncertainties.
+
+    Parameters
+    ----------
+    fit : dict
+        The free fit (:func:`free_fit`; ``sigma`` is each entry's absolute 1-sigma).
+    entries : dict
+        Reference values of the entries (:func:`fit_entries`).
+
+    Returns
+    -------
+    dict
+        ``{entry: (fitted - reference) / sigma}``.
+    """
+    return {n: (p["fitted"] - entries[n]) / p["sigma"] for n, p in fit["parameters"].items()}
+
+
+def fit_evidence(fit: dict, printed_entries: dict, note_entries: dict, tolerance: float = published.GAMMA_TOL) -> dict:
+    """What the free fit says of the q-entry of ``C_a``: strong or weak evidence for the Note's reading.
+
+    The evidence is strong when both fitted q-entries lie within 2 sigma of the reading's
+    (``Z_q``), more than 5 sigma from the printed entry (``Z_q - l_x M_q``), and the fitted
+    model predicts the figures it did not see within ``tolerance``.
+
+    Parameters
+    ----------
+    fit : dict
+        The free fit (:func:`free_fit`).
+    printed_entries, note_entries : dict
+        :func:`fit_entries` of the as-printed model and of the reading (:data:`NOTE_READING`).
+    tolerance : float
+
+    Returns
+    -------
+    dict
+        ``strong`` (bool), ``within`` (``"1σ"``, ``"2σ"`` or ``None``: how close to ``Z_q`` the
+        worse q-entry is), and ``sentence``, the finding with its caveat.
+    """
+    fp = fit["parameters"]
+    z_printed, z_note = fit_z_scores(fit, printed_entries), fit_z_scores(fit, note_entries)
+    q_entries = [f"{m}.Ca_q" for m in MODES]
+    others = [n for n in fp if n not in q_entries]
+    worst_note = max(abs(z_note[n]) for n in q_entries)
+    least_printed = min(abs(z_printed[n]) for n in q_entries)
+    within = "1σ" if worst_note <= 1 else "2σ" if worst_note <= 2 else None
+    predicted = fit["max_predicted_rel_error"]
+    strong = bool(within) and least_printed > 5 and predicted <= tolerance
+    criterion = "(by the criterion: both fitted q-entries within 2σ of Z_q, more than 5σ from the printed entry, and the unseen figures predicted within the tolerance)"
+    q_text = " and ".join(
+        f"{fp[n]['fitted']:.4g} ({n.split('.')[0]}; Z_q = {note_entries[n]:.4g}, {abs(z_note[n]):.2f}σ away; as printed {printed_entries[n]:.4g}, {abs(z_printed[n]):.0f}σ away)" for n in q_entries
+    )
+    if strong:
+        sentence = (
+            f"The evidence is strong {criterion}. The fitted q-entries of C_a land at {q_text}: within {within} of Z_q "
+            f"in both wing states and at least {least_printed:.0f}σ from the printed Z_q − l_x M_q. "
+            f"The other {len(others)} entries stay within {max(abs(z_note[n]) for n in others):.2f}σ of Table 1, and the fitted "
+            f"model predicts the {len(fit['predicted'])} figures it did not see within {100 * predicted:.2f} % (tolerance {100 * tolerance:g} %)."
+        )
+    else:
+        sentence = f"The evidence is weak {criterion}. The fitted q-entries of C_a land at {q_text}; the fitted model predicts the unseen figures within {100 * predicted:.2f} %."
+    sv = fit["jacobian_singular_values"]
+    sentence += (
+        f" The fit is not equally sharp in every direction (condition number {fit['condition_number']:.3g}, "
+        f"smallest singular value {sv[-1]:.3g}) and its sigmas hold only to first order; the q-entries "
+        f"themselves are determined to {100 * max(fp[n]['sigma'] / abs(fp[n]['fitted']) for n in q_entries):.1f} % (1σ) or better."
+    )
+    return {"strong": strong, "within": within, "sentence": sentence}

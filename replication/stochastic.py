@@ -18,9 +18,13 @@ certificate below, both checked in exact arithmetic, at most
 
 from __future__ import annotations
 
-from .mjls import JumpSystem, Level, attenuation_level
+import math
 
-__all__ = ["LEVEL_RTOL", "stochastic_level", "comparison"]
+from . import published
+from .mjls import JumpSystem, Level, attenuation_level
+from .tables import design_level, number
+
+__all__ = ["LEVEL_RTOL", "NOTE_RANKING", "stochastic_level", "mean_square_stable", "ranking_holds", "within_design", "attains"]
 
 LEVEL_RTOL = 1e-4
 """Required width of every level's bracket."""
@@ -56,6 +60,81 @@ def stochastic_level(system: JumpSystem, gains) -> Level:
     return attenuation_level(system, gains, LEVEL_RTOL, strict=False)
 
 
-def comparison(system: JumpSystem, designs_gains: dict) -> dict:
-    """The stochastic comparison of Sec. IV.A: ``{design: Level}`` for ``{design: [K_1, K_2]}``."""
-    return {name: stochastic_level(system, gains) for name, gains in designs_gains.items()}
+NOTE_RANKING = ("MJC", "RC", "SDH")
+"""The Note's ranking of the stochastic levels, lowest first (the SDH "does not take the parameter jumps into account")."""
+
+
+# --------------------------------------------------------------------------------------------
+# the comparison as results.json holds it (``results["stochastic_level"]``, the levels of this
+# replication's gains, and ``results["published_gains"]["stochastic_level"]``)
+
+
+def mean_square_stable(level) -> bool:
+    """Is the jump closed loop of a level, as ``results.json`` holds it, mean-square stable?
+
+    Parameters
+    ----------
+    level : float or str
+        A level of :func:`stochastic_level` (``"inf"`` if not mean-square stable).
+
+    Returns
+    -------
+    bool
+        The level is finite.
+    """
+    return math.isfinite(number(level))
+
+
+def ranking_holds(levels: dict, order=NOTE_RANKING) -> bool:
+    """Are the levels strictly increasing in the order of ``order``?
+
+    Parameters
+    ----------
+    levels : dict
+        ``{design: level}``.
+    order : sequence of str
+        Designs, lowest level first (default :data:`NOTE_RANKING`; ``("SDH", "RC")``: is SDH below RC?).
+
+    Returns
+    -------
+    bool
+    """
+    v = [number(levels[d]) for d in order]
+    return all(a < b for a, b in zip(v, v[1:]))
+
+
+def within_design(results: dict, design: str = "MJC") -> bool:
+    """Is the level of this replication's gains of ``design`` at or below the level they were designed for?
+
+    Parameters
+    ----------
+    results : dict
+        The results of :func:`replication.pipeline.replicate`.
+    design : str
+        ``"RC"`` or ``"MJC"`` (one design level; SDH has one per wing state).
+
+    Returns
+    -------
+    bool
+    """
+    return number(results["stochastic_level"][design]) <= design_level(results, design)
+
+
+def attains(level, printed: float, tolerance: float = published.GAMMA_TOL) -> bool:
+    """Do gains of this level attain the printed level, within the tolerance above it?
+
+    Parameters
+    ----------
+    level : float or str
+        The certified level of the gains.
+    printed : float
+        The printed level.
+    tolerance : float
+        Relative (default the tolerance of a printed level).
+
+    Returns
+    -------
+    bool
+        ``level <= printed (1 + tolerance)``.
+    """
+    return number(level) <= printed * (1 + tolerance)

@@ -2,6 +2,7 @@
 
 import copy
 import json
+import math
 import re
 import subprocess
 import sys
@@ -117,3 +118,86 @@ def test_forensics_cli_writes_a_sorted_deterministic_file(tmp_path):
     assert study["conclusion"]["reproducing"] == ["ca_q_Zq"]
     bad = subprocess.run([*args[:5], "nope", "--out", str(tmp_path / "c")], capture_output=True, text=True)
     assert bad.returncode == 2 and "no registered reading 'nope'" in bad.stderr and not (tmp_path / "c").exists()
+
+
+# --------------------------------------------------------------------------------------------
+# what the book shows of the study (the checks that were asserts of book/10_forensics.md)
+
+
+def test_the_fit_starts_from_the_printed_entries():
+    entries = forensics.fit_entries(Parameters())
+    assert set(entries) == set(forensics.FIT_PARAMETERS)
+    for name, p in STUDY["fit"]["parameters"].items():
+        assert p["table1"] == pytest.approx(entries[name], rel=1e-8), name
+    for mode in ("folded", "open"):  # C_a = [Z_w - l_x M_w, Z_q - l_x M_q], D_a = Z_de - l_x M_de
+        t, lx = published.TABLE1[mode], Parameters().lx_signed
+        assert entries[f"{mode}.Ca_q"] == pytest.approx(t["Zq"] - lx * t["Mq"], rel=1e-12)
+        assert entries[f"{mode}.Da"] == pytest.approx(t["Zde"] - lx * t["Mde"], rel=1e-12)
+
+
+def test_under_the_note_reading_the_q_entry_is_Zq():
+    entries = forensics.fit_entries(forensics.reading_spec(forensics.NOTE_READING).parameters(Parameters()))
+    printed = forensics.fit_entries(Parameters())
+    for mode in ("folded", "open"):
+        assert entries[f"{mode}.Ca_q"] == pytest.approx(published.TABLE1[mode]["Zq"], rel=1e-12), mode
+        assert entries[f"{mode}.Ca_q"] != pytest.approx(printed[f"{mode}.Ca_q"], rel=1e-3)  # the reading changes it
+        assert entries[f"{mode}.Ca_w"] == printed[f"{mode}.Ca_w"] and entries[f"{mode}.Da"] == printed[f"{mode}.Da"]
+
+
+def test_fit_z_scores():
+    fit = STUDY["fit"]
+    z = forensics.fit_z_scores(fit, {n: p["table1"] for n, p in fit["parameters"].items()})
+    p = fit["parameters"]["open.Ca_q"]
+    assert z["open.Ca_q"] == pytest.approx((p["fitted"] - p["table1"]) / p["sigma"])
+    assert forensics.fit_z_scores(fit, {n: q["fitted"] for n, q in fit["parameters"].items()}) == dict.fromkeys(fit["parameters"], 0.0)
+
+
+def test_fit_evidence_is_strong_only_by_its_criterion():
+    fit = copy.deepcopy(STUDY["fit"])
+    printed = forensics.fit_entries(Parameters())
+    note = forensics.fit_entries(forensics.reading_spec(forensics.NOTE_READING).parameters(Parameters()))
+    evidence = forensics.fit_evidence(fit, printed, note)
+    assert evidence["strong"] and evidence["within"] in ("1σ", "2σ")
+    text = evidence["sentence"]
+    assert text.startswith("The evidence is strong") and "{" not in text  # every figure filled in
+    assert f"{fit['parameters']['folded.Ca_q']['fitted']:.4g} (folded; Z_q = {note['folded.Ca_q']:.4g}" in text
+    assert f"condition number {fit['condition_number']:.3g}" in text
+    fit["max_predicted_rel_error"] = 0.5  # the unseen figures are not predicted
+    weak = forensics.fit_evidence(fit, printed, note)
+    assert not weak["strong"] and weak["sentence"].startswith("The evidence is weak")
+    assert not forensics.fit_evidence(STUDY["fit"], printed, printed)["strong"]  # the printed entries as "the reading": 0σ from the printed
+
+
+def test_incomputable_names_each_cause():
+    by_id = {r["id"]: r for r in STUDY["readings"]}
+    assert forensics.incomputable(by_id["as_printed"]) == []
+    for r in STUDY["readings"]:
+        causes = forensics.incomputable(r)
+        figures = [p for c in causes for p in c["figures"]]
+        assert sorted(figures) == sorted(p for p, e in r["errors"].items() if float(e) == math.inf), r["id"]
+        for c in causes:
+            assert (c["cause"] == "certified solve failed") == (c["message"] is not None)
+    failed = forensics.incomputable(by_id["ca_q_ZqU0"])
+    solve = next(c for c in failed if c["cause"] == "certified solve failed")
+    assert set(solve["figures"]) == set(by_id["ca_q_ZqU0"]["results"]["gamma_opt_failures"])
+    reading = copy.deepcopy(by_id["as_printed"])
+    reading["errors"]["hinf.RC.open"] = reading["errors"]["level.SDH"] = "inf"
+    reading["results"]["published_gains"]["deterministic_hinf"]["RC"]["open"] = "inf"
+    reading["results"]["published_gains"]["stochastic_level"]["SDH"] = "SolverFailure: no; second; third"
+    assert forensics.incomputable(reading) == [
+        {"cause": "closed loop unstable with the printed gain", "message": None, "figures": ["hinf.RC.open"]},
+        {"cause": "certified solve failed", "message": "SolverFailure: no; … (2 further attempts)", "figures": ["level.SDH"]},
+    ]
+
+
+def test_failure_summary():
+    summary = forensics.failure_summary(STUDY["readings"])
+    readings = STUDY["readings"]
+    assert summary["incomputable"] == [r["id"] for r in readings if float(r["max_rel_error"]) == math.inf]
+    assert summary["design_failed"] == [r["id"] for r in readings if r["results"]["design_failures"]]
+    assert set(summary["unstable"]) | set(summary["solver_only"]) == set(summary["incomputable"])
+    assert "lx_behind" in summary["unstable"] and forensics.NOTE_READING not in summary["incomputable"]
+    only = copy.deepcopy([r for r in readings if r["id"] == "as_printed"])
+    only[0]["errors"]["gamma_opt.RC"], only[0]["max_rel_error"] = "inf", "inf"
+    only[0]["results"]["gamma_opt_failures"]["gamma_opt.RC"] = "SolverFailure: x"
+    assert forensics.failure_summary(only) == {"incomputable": ["as_printed"], "unstable": [], "solver_only": ["as_printed"], "design_failed": []}
