@@ -1,10 +1,12 @@
 """Presentation helpers shared by the book's notebooks (formatting only).
 
 Nothing here computes anything about the model: every number shown by the
-book comes from :mod:`replication`. These helpers only turn numbers into
-Markdown tables and LaTeX matrices (pandas is not a dependency of the book),
-and :func:`per_build` lets the pages of one build share a result instead of
-recomputing it.
+book comes from :mod:`replication` (the tables and verdicts the chapters show
+from :mod:`replication.tables` and the modules of the sections). These helpers
+only turn numbers, ledger rows and verification entries into Markdown tables,
+lists and LaTeX matrices (pandas is not a dependency of the book), record the
+build (versions, commit), and :func:`per_build` lets the pages of one build
+share a result instead of recomputing it.
 """
 
 from __future__ import annotations
@@ -77,15 +79,6 @@ def md_escape(text) -> str:
     ``|`` is left alone: :func:`md_table` escapes it in table cells.
     """
     return re.sub(r"([\\`*_\[\]<>$~])", r"\\\1", str(text))
-
-
-def short_error(message: str, attempts: int = 1) -> str:
-    """A failure message cut to its first ``attempts`` ``;``-separated attempts, with the count of the rest."""
-    parts = [p.strip() for p in str(message).split("; ")]
-    if len(parts) <= attempts:
-        return str(message)
-    rest = len(parts) - attempts
-    return "; ".join(parts[:attempts]) + f"; … ({rest} further attempt{'s' if rest > 1 else ''})"
 
 
 def _cell(v) -> str:
@@ -183,3 +176,207 @@ def show_figure(fig, dpi: int = 110) -> None:
     fig.savefig(buffer, format="png", dpi=dpi, bbox_inches="tight")
     plt.close(fig)
     display(Image(data=buffer.getvalue(), format="png"))
+
+
+# --------------------------------------------------------------------------------------------
+# the verification entries of results.json (Chapter 4)
+
+
+def check_value(v) -> str:
+    """A checked value: a number, or a list of numbers in brackets."""
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(fmt(x, ".4g") for x in v) + "]"
+    return fmt(v, ".6g")
+
+
+def check_measure(c: dict) -> str:
+    """How a verification entry measured its agreement, in words (by the entry's ``kind``)."""
+    if c["kind"] == "bracket":
+        lo, hi = c["check_value"]
+        return f"proven in [{lo:.7g}, {hi:.7g}], width {fmt(c['agreement'], '.1e')}"
+    if c["kind"] == "within":
+        lo, hi = c["check_value"]
+        return f"inside the proven bracket [{lo:.7g}, {hi:.7g}]"
+    if c["kind"] == "estimate failed":
+        return "this route failed; the bracket does not use it"
+    if c["kind"] == "estimate":
+        return f"an estimate, {fmt(c['agreement'], '.1e')} from the proven bracket (the result)"
+    if c["kind"] == "bound":
+        return f"result − bound = {fmt(c['agreement'], '.2e')} ≤ 0"
+    return f"relative difference {fmt(c['agreement'], '.1e')} ≤ {fmt(c['tolerance'], '.0e')}"
+
+
+def check_line(c: dict, prefix: str = "designs.") -> str:
+    """A verification entry as one Markdown list item: its mark, what was checked against what, and how."""
+    mark = "✔" if c["passed"] else "✘ **failed**"
+    against = check_value(c["check_value"]) if c["kind"] not in ("bracket", "within", "estimate") else "a bracket"
+    return f"- {mark} `{c['quantity'].removeprefix(prefix)}`: **{check_value(c['value'])}** ({c['method']}) against **{against}** ({c['check_method']}); {check_measure(c)}."
+
+
+def found_by(proof: str) -> str:
+    """How the certificate of a proof was found (the part of its name after "found by"), or the name itself."""
+    return proof.split("; found by ", 1)[1] if "; found by " in proof else proof
+
+
+# --------------------------------------------------------------------------------------------
+# ledger rows (Chapter 8)
+
+
+def show_value(value) -> str:
+    """A ledger value: a float as the Note prints it, anything else as text."""
+    return printed(value) if isinstance(value, float) else str(value)
+
+
+def row_id(r: dict) -> str:
+    """A row id that may wrap after its dots (the tables have two columns of results)."""
+    return "`" + r["id"].replace(".", ".\u200b") + "`"
+
+
+def small(table: Markdown) -> Markdown:
+    """A wide table in the theme's (Bootstrap's) smaller type."""
+    return Markdown(":::{container} small\n" + table.data + ":::\n")
+
+
+def reason_list(title: str, reasons: dict) -> Markdown | None:
+    """``{reason: [ids]}`` (:func:`replication.tables.shared_reasons`) as a titled list, or ``None`` if empty."""
+    if not reasons:
+        return None
+    return Markdown(f"**{title}.**\n\n" + "\n".join(f"- {', '.join(f'`{i}`' for i in ids)}: {reason}" for reason, ids in reasons.items()))
+
+
+def result_table(rows: list[dict], reading: str) -> list:
+    """The ledger rows of printed results (or audits) with both columns, the legend and the reasons of each column.
+
+    Returns the Markdown blocks to display, in order.
+    """
+    from replication.tables import shared_reasons
+
+    table = md_table(
+        ["id", "quantity", "printed", "tol.", "reproduced", "rel. error", "status", f"`{reading}`: reproduced", "rel. error", "status"],
+        [
+            [
+                row_id(r),
+                f"{r['quantity']} ({r['where']})",
+                show_value(r["published"]),
+                pct(r["tolerance"], ".0f"),
+                fmt(r["reproduced"], ".5g"),
+                pct(r["rel_error"]),
+                MARK_SHORT[r["status"]],
+                fmt(r["reading_reproduced"], ".5g"),
+                pct(r["reading_rel_error"]),
+                MARK_SHORT[r["reading_status"]],
+            ]
+            for r in rows
+        ],
+        "llrrrrcrrc",
+    )
+    blocks = [small(table), Markdown(f"Status: {MARK_LEGEND}.")]
+    for title, key in (("Reasons", "reason"), (f"Reasons under the reading `{reading}`", "reading_reason")):
+        listed = reason_list(title, shared_reasons(rows, key))
+        if listed is not None:
+            blocks.append(listed)
+    return blocks
+
+
+# --------------------------------------------------------------------------------------------
+# the forensics study (Chapter 10)
+
+FIGURE_KIND = {"gamma_opt": "γ", "hinf": "‖T‖", "level": "γ̄"}
+"""The symbol of each kind of printed attenuation figure in the wide tables."""
+
+FIGURE_MODE = {"folded": "₁", "open": "₂"}
+"""The subscript of each wing state (theta = 1 folded, theta = 2 open)."""
+
+
+def figure_label(pid: str) -> str:
+    """A printed figure's short label: ``"hinf.SDH.folded"`` as ``"‖T‖ SDH₁"``."""
+    kind, design, *mode = pid.split(".")
+    return f"{FIGURE_KIND[kind]} {design}{FIGURE_MODE[mode[0]] if mode else ''}"
+
+
+def error_cell(err, tol: float) -> str:
+    """A relative error as a cell in percent: bold within ``tol``, ``—`` if it could not be computed."""
+    err = float(err)
+    if math.isinf(err):
+        return "—"
+    text = pct_value(err)
+    return f"**{text}**" if err <= tol else text
+
+
+def within_mark(err, tol: float) -> str:
+    """✔ if the relative error is within ``tol``, else ✘."""
+    return "✔" if float(err) <= tol else "✘"
+
+
+def reading_label(rid: str, highlight: str | None = None) -> str:
+    """A reading's id as a table cell that may wrap after its underscores; bold if it is ``highlight``."""
+    text = md_escape(rid).replace("\\_", "\\_\u200b")
+    return f"**{text}**" if rid == highlight else text
+
+
+def changes_text(changes: dict) -> str:
+    """What a reading changes, as code: ``k = v``, comma-separated; ``(none)`` for no change."""
+    return ", ".join(f"`{k} = {v}`" for k, v in changes.items()) if changes else "(none)"
+
+
+def sigma_text(z: float) -> str:
+    """A distance in standard deviations, signed: ``+1.23 σ``."""
+    return f"{z:+.2f}\u00a0σ"
+
+
+# --------------------------------------------------------------------------------------------
+# the build itself (Chapter 9)
+
+
+def versions(names) -> dict:
+    """The installed version of each distribution in ``names`` (``"not installed"`` if absent)."""
+    from importlib import metadata
+
+    out = {}
+    for name in names:
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            out[name] = "not installed"
+    return out
+
+
+def git(*args, cwd: str = "..") -> tuple[str | None, str]:
+    """``(output, "")`` of a git command run in ``cwd``, or ``(None, error)`` if it could not run or failed."""
+    import subprocess
+
+    try:
+        out = subprocess.run(["git", *args], capture_output=True, text=True, timeout=10, cwd=cwd)
+    except (OSError, subprocess.SubprocessError) as exc:
+        return None, str(exc)
+    if out.returncode != 0:
+        return None, out.stderr.strip()
+    return out.stdout.strip(), ""
+
+
+# --------------------------------------------------------------------------------------------
+# sweeps (Chapter 11) and nested studies as key/value tables (Chapter 12)
+
+
+def sweep_table(result: dict, advantage, label: str) -> Markdown:
+    """A sweep's points: the parameter, the four optimal levels, MJC's ratios and whether the point is certified.
+
+    ``advantage`` is :func:`replication.tables.sweep_advantage` of ``result``.
+    """
+    return md_table(
+        [label, "RC", "SDH folded", "SDH open", "MJC", "MJC / RC", "MJC / max SDH", "certified"],
+        [
+            [fmt(pt["value"], ".3g"), fmt(pt["RC"]), fmt(pt["SDH_folded"]), fmt(pt["SDH_open"]), fmt(pt["MJC"]), fmt(to_rc, ".3f"), fmt(to_sdh, ".3f"), "✔" if pt["certified"] else "✘"]
+            for pt, (_, to_rc, to_sdh) in zip(result["points"], advantage)
+        ],
+        "rrrrrrrc",
+    )
+
+
+def flatten(node, prefix: str = ""):
+    """``(path, value)`` for every leaf of nested dicts, keys sorted, the path joined by ``" / "``."""
+    if isinstance(node, dict):
+        for k in sorted(node):
+            yield from flatten(node[k], f"{prefix}{k} / ")
+    else:
+        yield prefix.rstrip(" /"), node
