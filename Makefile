@@ -4,8 +4,6 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 OUT    ?= figures
 STAMP  := $(VENV)/.installed
-# Every source of the package, subpackages included: a stored study is rebuilt when one changes.
-SOURCES := $(wildcard replication/*.py replication/*/*.py)
 
 .PHONY: env replicate results forensics montecarlo check book test lint browser-deps clean
 
@@ -27,11 +25,10 @@ results: env
 forensics: env
 	$(PY) -m replication forensics --out $(OUT) --if-stale
 
-# Monte Carlo over the Markov chain (10,000 paths, ~40 s).
-montecarlo: $(OUT)/montecarlo.json
-
-$(OUT)/montecarlo.json: $(STAMP) $(SOURCES)
-	$(PY) -m replication montecarlo --out $(OUT) --quiet
+# Monte Carlo over the Markov chain (10,000 paths, ~40 s): recomputed only when the file does not record
+# the package's source digest and the same inputs.
+montecarlo: env
+	$(PY) -m replication montecarlo --out $(OUT) --quiet --if-stale
 
 check: env
 	$(PY) -m replication check --results $(OUT)/results.json

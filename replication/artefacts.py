@@ -70,5 +70,5 @@ def load_or_compute(path, compute: Callable[[], dict], accept: Callable[[dict], 
     found = current(path, accept)
     if found is not None:
         return found, True
-    data = compute()
-    return {**data, DIGEST_KEY: source_digest()}, False
+    digest = source_digest()  # of the package that computes, taken before it computes
+    return {**compute(), DIGEST_KEY: digest}, False

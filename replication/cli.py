@@ -201,7 +201,7 @@ def _own_outputs(command, args, params, names) -> int:
 
 
 def add_montecarlo_parser(subparsers) -> argparse.ArgumentParser:
-    """Add ``montecarlo [--paths N] [--seed S] [--out DIR]`` to an argparse ``subparsers``."""
+    """Add ``montecarlo [--paths N] [--seed S] [--out DIR] [--if-stale]`` to an argparse ``subparsers``."""
     from .montecarlo import DEFAULT_HORIZON, DEFAULT_STEP
 
     p = subparsers.add_parser("montecarlo", help="Monte Carlo of the jump closed loop: energy gains vs the stochastic levels, random deployment; writes montecarlo.json")
@@ -212,45 +212,56 @@ def add_montecarlo_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--step", type=float, default=DEFAULT_STEP, help=f"grid step, s (default: {DEFAULT_STEP:g})")
     p.add_argument("--config", default=None, help="TOML file overriding the Note's parameters")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--if-stale", action="store_true", help="do nothing if --out holds a current montecarlo.json (same source digest, paths, seed, horizon, step and parameters)")
     return p
 
 
 def montecarlo_main(args) -> int:
     """Run :func:`replication.montecarlo.montecarlo` for parsed ``args``; write ``DIR/montecarlo.json`` and its figure.
 
-    Each file is written as one step (:func:`replication.files.write_json`,
-    :func:`replication.figures.save`). Exit status: 0 success, 2 bad input (one
+    The three files are written as one set (:func:`replication.files.output_set`);
+    ``montecarlo.json`` records the package's source digest
+    (:mod:`replication.artefacts`) and the digest of the parameters, so that
+    ``--if-stale`` can skip a current study. Exit status: 0 success, 2 bad input (one
     line on stderr naming the parameter), 3 a verification failed.
     """
     return report(_montecarlo_study, args)
 
 
 def _montecarlo_study(args) -> int:
+    import hashlib
+
     from .budget import check_size
-    from .files import write_json
+    from .files import check_out_dir, output_set, write_json
     from .montecarlo import DEFAULT_HORIZON, DEFAULT_STEP, ProgressBar, estimated_bytes, estimated_seconds, montecarlo
     from .montecarlo.inputs import check_positive
     from .parameters import load_config
 
     params = load_config(getattr(args, "config", None))
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise ConfigError(f"--out: {out} exists and is not a directory")
+    out = check_out_dir(args.out)
     horizon, step = check_positive(getattr(args, "horizon", DEFAULT_HORIZON), "horizon"), check_positive(getattr(args, "step", DEFAULT_STEP), "step")
     if isinstance(args.paths, int) and args.paths >= 1:
         asked = f"{args.paths} paths of {horizon / step:.4g} steps (--horizon / --step)"
         check_size("--paths", asked, estimated_bytes(args.paths, horizon, step, params.Q_matrix), estimated_seconds(args.paths, horizon, step))
+    inputs = {"paths": args.paths, "seed": args.seed, "horizon_s": horizon, "step_s": step, "parameters_digest": hashlib.sha256(repr(params).encode()).hexdigest()}
+    names = ("montecarlo.json", "montecarlo.png", "montecarlo.svg")
+    stored = artefacts.current(out / "montecarlo.json", lambda d: all(d.get(k) == v for k, v in inputs.items()))
+    if getattr(args, "if_stale", False) and stored is not None and all((out / name).is_file() for name in names):
+        print(f"{out / 'montecarlo.json'} is current (this package's source digest, the same paths, seed, horizon, step and parameters): nothing to do")
+        return 0
     bar = None if getattr(args, "quiet", False) else ProgressBar()
     start = time.perf_counter()
-    result = montecarlo(params, paths=args.paths, seed=args.seed, horizon=getattr(args, "horizon", DEFAULT_HORIZON), step=getattr(args, "step", DEFAULT_STEP), progress=bar)
-    out.mkdir(parents=True, exist_ok=True)
-    write_json(out / "montecarlo.json", result)
+    digest = artefacts.source_digest()  # of the package that computes, taken before it computes
+    result = montecarlo(params, paths=args.paths, seed=args.seed, horizon=horizon, step=step, progress=bar)
+    result = {**result, "parameters_digest": inputs["parameters_digest"], artefacts.DIGEST_KEY: digest}
     import matplotlib
 
     matplotlib.use("Agg")
     from .figures import montecarlo_figure, save
 
-    save(montecarlo_figure(result), out / "montecarlo")
+    with output_set(out, names) as tmp:
+        write_json(tmp / "montecarlo.json", result)
+        save(montecarlo_figure(result), tmp / "montecarlo")
     d = result["designs"]
     summary = ", ".join(f"{k} {v['estimate']:.4g} +- {v['standard_error']:.2g} (bound {v['bound']:.4g})" for k, v in d.items())
     print(f"wrote {out / 'montecarlo.json'} in {time.perf_counter() - start:.1f} s: {summary}; validation max |z| {result['validation']['max_abs_z_score']:.2f}")

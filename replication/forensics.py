@@ -395,6 +395,7 @@ def forensics(base: Parameters | None = None, progress=None, workers: int = 2, r
     """
     from .errata import errata
 
+    digest = artefacts.source_digest()  # of the package that computes, taken before it computes
     readings = run_registry(base, registry=registry, progress=progress, workers=workers)
     start = time.perf_counter()
     fit = free_fit(base)
@@ -407,7 +408,7 @@ def forensics(base: Parameters | None = None, progress=None, workers: int = 2, r
         "conclusion": summary,
         "errata": errata(readings, fit) if {"as_printed", "ca_q_Zq", "coupling_Xi", "alpha_state"} <= {r["id"] for r in readings} else [],
         "tolerance": published.GAMMA_TOL,
-        artefacts.DIGEST_KEY: artefacts.source_digest(),
+        artefacts.DIGEST_KEY: digest,
     }
 
 

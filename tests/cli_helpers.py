@@ -87,3 +87,4 @@ def forge_second_column(results: dict, designs: bool = True, value: float = 33.4
         reading = results["readings"][row["reading"]]
         reading["designs"]["RC"]["gamma_opt"] = value
         next(c for c in reading["verification"] if c["quantity"] == "designs.RC.gamma_opt")["value"] = value
+        reading["bounds"]["gamma_opt.RC"].update(upper=value, lower=value * (1 - 5e-5))

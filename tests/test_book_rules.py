@@ -12,9 +12,6 @@ import pytest
 
 BOOK = Path(__file__).resolve().parent.parent / "book"
 
-PENDING = {"13_performance.md"}
-"""Chapters being rewritten on another branch (issue 10, item 6: the benchmarks as figures); drop when it lands."""
-
 FORBIDDEN = {
     ast.FunctionDef: "a function definition",
     ast.AsyncFunctionDef: "a function definition",
@@ -43,8 +40,6 @@ def test_code_cells_are_found():
 
 @pytest.mark.parametrize("chapter", sorted(p.name for p in BOOK.glob("*.md")))
 def test_a_chapter_defines_nothing_and_asserts_nothing(chapter):
-    if chapter in PENDING:
-        pytest.skip(f"{chapter} is being rewritten on another branch")
     found = []
     for line, code in code_cells((BOOK / chapter).read_text()):
         for node in ast.walk(ast.parse(code)):

@@ -202,11 +202,11 @@ def test_generated_configs(canned, config, encoding):
 OPTIONS = {
     "run": ("--out", "--config"),
     "check": ("--results", "--recompute"),
-    "forensics": ("--out", "--workers", "--only"),
-    "montecarlo": ("--paths", "--seed", "--out", "--horizon", "--step", "--config", "--quiet"),
+    "forensics": ("--out", "--workers", "--only", "--if-stale"),
+    "montecarlo": ("--paths", "--seed", "--out", "--horizon", "--step", "--config", "--quiet", "--if-stale"),
     "sweep": ("--param", "--points", "--backend", "--scheduler", "--jobs", "--out", "--config"),
 }
-FLAGS = ("--recompute", "--quiet")
+FLAGS = ("--recompute", "--quiet", "--if-stale")
 PATHS = {
     "--out": ["out", "file", "file/below", "dir", "", "dir/new/deeper"],
     "--config": ["good.toml", "bad.toml", "missing.toml", "dir", "garbage.bin"],

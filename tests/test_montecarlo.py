@@ -3,6 +3,7 @@
 import argparse
 import io
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -282,6 +283,37 @@ def test_command_line_writes_montecarlo_json(tmp_path, capsys):
     assert data["paths"] == 40 and data["seed"] == 1 and set(data["designs"]) == set(DESIGNS)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["montecarlo.json", "montecarlo.png", "montecarlo.svg"]  # no temporary file left
     assert "wrote" in capsys.readouterr().out
+
+
+def test_command_line_if_stale_skips_a_current_study_only(tmp_path, capsys):
+    from replication import artefacts
+
+    argv = ("--paths", "40", "--seed", "1", "--out", str(tmp_path), "--horizon", "10", "--step", "0.02", "--quiet")
+    assert cli.montecarlo_main(_parse(*argv)) == 0
+    data = json.loads((tmp_path / "montecarlo.json").read_text())
+    assert data[artefacts.DIGEST_KEY] == artefacts.source_digest() and len(data["parameters_digest"]) == 64
+    capsys.readouterr()
+    (tmp_path / "montecarlo.json").write_text(json.dumps(data, indent=1, sort_keys=True) + "\n")  # a marker: a rerun rewrites it
+    stamp = (tmp_path / "montecarlo.json").stat().st_mtime_ns
+    assert cli.montecarlo_main(_parse(*argv, "--if-stale")) == 0
+    assert "nothing to do" in capsys.readouterr().out and (tmp_path / "montecarlo.json").stat().st_mtime_ns == stamp
+    other = list(argv)
+    other[3] = "2"  # another seed: not the stored study
+    assert cli.montecarlo_main(_parse(*other, "--if-stale")) == 0
+    assert "wrote" in capsys.readouterr().out and json.loads((tmp_path / "montecarlo.json").read_text())["seed"] == 2
+    data = json.loads((tmp_path / "montecarlo.json").read_text())
+    data[artefacts.DIGEST_KEY] = "0" * 64  # computed by another package
+    (tmp_path / "montecarlo.json").write_text(json.dumps(data))
+    assert cli.montecarlo_main(_parse(*other, "--if-stale")) == 0
+    assert "wrote" in capsys.readouterr().out
+
+
+def test_committed_study_is_current():
+    """figures/montecarlo.json was computed by this package (``make montecarlo`` recomputes it otherwise)."""
+    from replication import artefacts
+
+    stored = Path(__file__).resolve().parent.parent / "figures" / "montecarlo.json"
+    assert artefacts.current(stored) is not None, "figures/montecarlo.json is stale: run `make montecarlo`"
 
 
 def test_command_line_rejects_bad_input(tmp_path, capsys):

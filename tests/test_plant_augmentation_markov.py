@@ -69,7 +69,7 @@ def test_transition_probabilities_fig1a(params):
     "Q, message",
     [
         ([[-1, 1], [0.01, -0.02]], "Q: row 2 sums"),
-        ([[-1, 1], [-0.01, 0.01]], "Q: off-diagonal rate q_21"),
+        ([[-1, 1], [-0.01, 0.01]], "Q: the rate q_21 = -0.01 is negative"),
         ([[-1, 1, 0], [0, -1, 1], [1, 0, -1]], "Q: the wing has two states"),
         ([[-1, 1]], "Q: must be a square"),
         ([[0, 0], [0.01, -0.01]], "Q: q_11 = 0"),
