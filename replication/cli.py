@@ -249,10 +249,10 @@ def _montecarlo_study(args) -> int:
     if getattr(args, "if_stale", False) and stored is not None and all((out / name).is_file() for name in names):
         print(f"{out / 'montecarlo.json'} is current (this package's source digest, the same paths, seed, horizon, step and parameters): nothing to do")
         return 0
-    bar = None if getattr(args, "quiet", False) else ProgressBar()
     start = time.perf_counter()
     digest = artefacts.source_digest()  # of the package that computes, taken before it computes
-    result = montecarlo(params, paths=args.paths, seed=args.seed, horizon=horizon, step=step, progress=bar)
+    with ProgressBar() as bar:
+        result = montecarlo(params, paths=args.paths, seed=args.seed, horizon=horizon, step=step, progress=None if getattr(args, "quiet", False) else bar)
     result = {**result, "parameters_digest": inputs["parameters_digest"], artefacts.DIGEST_KEY: digest}
     import matplotlib
 
@@ -297,8 +297,7 @@ def sweep_main(args) -> int:
     """``python -m replication sweep``: run :func:`replication.sweeps.sweep`, write ``DIR/sweep-<param>.json``, ``.png`` and ``.svg``.
 
     ``args`` is the namespace of :func:`add_sweep_parser` (or a list of command-line
-    words). Each file is written as one step (:func:`replication.files.write_json`,
-    :func:`replication.figures.save`). Exit status 0 if every point is certified, 1 otherwise.
+    words). The three files are written as one set (:func:`replication.files.output_set`). Exit status 0 if every point is certified, 1 otherwise.
 
     Raises
     ------
@@ -306,7 +305,7 @@ def sweep_main(args) -> int:
         Named ``--param``, ``--points``, ``--backend``, ``--jobs``, ``--scheduler`` or ``--out``.
     """
     from .budget import check_size, check_workers
-    from .files import write_json
+    from .files import check_out_dir, write_json
     from .parameters import load_config
     from .progress import CountBar
     from .sweeps import BACKENDS, PARAMS, estimated_seconds, grid, sweep
@@ -324,22 +323,22 @@ def sweep_main(args) -> int:
         raise ConfigError(f"--backend: {args.backend!r} is not one of {', '.join(BACKENDS)}")
     if args.scheduler is not None and args.backend != "dask":
         raise ConfigError(f"--scheduler: needs --backend dask (got {args.backend!r})")
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise ConfigError(f"--out: {out} exists and is not a directory")
+    out = check_out_dir(args.out)
     base = load_config(getattr(args, "config", None))
     import matplotlib
 
     matplotlib.use("Agg")
     start = time.perf_counter()
-    result = sweep(args.param, grid(args.param, points), base=base, backend=args.backend, scheduler=args.scheduler, n_jobs=jobs, progress=CountBar(f"sweep {args.param}"))
+    with CountBar(f"sweep {args.param}") as bar:
+        result = sweep(args.param, grid(args.param, points), base=base, backend=args.backend, scheduler=args.scheduler, n_jobs=jobs, progress=bar)
     elapsed = time.perf_counter() - start
-    out.mkdir(parents=True, exist_ok=True)
-    stem = out / f"sweep-{args.param}"
-    write_json(stem.with_suffix(".json"), result)
     from .figures import save, sweep_figure
+    from .files import output_set
 
-    save(sweep_figure(result), stem)
+    stem = out / f"sweep-{args.param}"
+    with output_set(out, tuple(stem.name + ext for ext in (".json", ".png", ".svg"))) as tmp:
+        write_json(tmp / f"{stem.name}.json", result)
+        save(sweep_figure(result), tmp / stem.name)
     n_ok = sum(p["certified"] for p in result["points"])
     print(f"wrote {stem}.json/.png/.svg in {elapsed:.1f} s ({args.backend}): {n_ok} of {len(result['points'])} points certified")
     for key, lim in result["limits"].items():

@@ -106,7 +106,7 @@ def engine_table(table: dict) -> tuple[list[str], list[list]]:
     (list of str, list of list)
         The header and the rows (numbers, ``None`` where a route was not run).
     """
-    from .figures import ENGINE_ROUTES
+    from .benchmark_figures import ENGINE_ROUTES
 
     header = ["problem", "gamma (proven upper)", "bracket width (rel.)"] + [f"{r} [ms]" for r in ENGINE_ROUTES]
     rows = []

@@ -45,7 +45,26 @@ def _tqdm(stream, width: int, desc: str, total: float, initial: float, counts: s
     )
 
 
-class ProgressBar:
+class _Closing:
+    """A bar closed when its ``with`` block ends, however it ends (an interrupted
+    command leaves no bar for the interpreter to finalise on a closed stream)."""
+
+    _bar = None
+
+    def close(self) -> None:
+        """Draw the current bar once more and end its line (if a bar is drawn)."""
+        if self._bar is not None:
+            self._bar.close()
+        self._bar = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+class ProgressBar(_Closing):
     """``progress(label, fraction)`` as one tqdm bar per label: ``label [#####.....]  50.0%``.
 
     Redrawn when the whole percentage changes (at most every tenth of a second,
@@ -85,12 +104,11 @@ class ProgressBar:
 
     def close(self) -> None:
         """Draw the current bar once more and end its line (if a bar is drawn)."""
-        if self._bar is not None:
-            self._bar.close()
-        self._bar = self._label = None
+        super().close()
+        self._label = None
 
 
-class CountBar:
+class CountBar(_Closing):
     """``progress(done, total)`` as one tqdm bar: ``label [#####.....] 3/9 points    4.2 s``.
 
     Parameters
@@ -116,4 +134,4 @@ class CountBar:
         else:
             self._bar.update(done - self._bar.n)
         if done >= total:
-            self._bar.close()
+            self.close()

@@ -234,7 +234,10 @@ def test_check_recompute_finds_what_only_a_rerun_can(two_runs, tmp_path):
     differing = sorted(line.split("recomputed: ")[1].split(": ")[0] for line in err.splitlines() if "recomputed: " in line)
     row = next(k for k, r in enumerate(results["ledger"]) if r["id"] == "gamma_opt.RC")
     check = next(k for k, c in enumerate(results["readings"]["ca_q_Zq"]["verification"]) if c["quantity"] == "designs.RC.gamma_opt")
-    assert differing == sorted([f"ledger[{row}].reading_rel_error", f"ledger[{row}].reading_reproduced", "readings.ca_q_Zq.designs.RC.gamma_opt", f"readings.ca_q_Zq.verification[{check}].value"])
+    bounds = [f"readings.ca_q_Zq.bounds.gamma_opt.RC.{end}" for end in ("lower", "upper")]
+    assert differing == sorted(
+        [f"ledger[{row}].reading_rel_error", f"ledger[{row}].reading_reproduced", "readings.ca_q_Zq.designs.RC.gamma_opt", f"readings.ca_q_Zq.verification[{check}].value", *bounds]
+    )
 
 
 @pytest.mark.slow
@@ -247,7 +250,7 @@ def test_a_config_run_verifies_and_is_held_to_the_notes_statuses(tmp_path):
     c = run("check", "--results", str(tmp_path / "out" / "results.json"))
     assert c.returncode == 1 and c.stderr
     for line in c.stderr.splitlines():
-        assert re.match(r"^FAIL [\w.]+: (\(reading \w+\) )?reproduced \S+ left its reference", line), line
+        assert re.match(r"^FAIL [\w.]+: ((\(reading \w+\) )?reproduced \S+ left its reference|status deviates, declared reproduced)", line), line
 
 
 def test_an_unstable_loop_is_written_and_verified(tmp_path, monkeypatch):

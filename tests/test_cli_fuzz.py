@@ -155,9 +155,9 @@ def canned():
         mp.setattr(figures, "save", _save)
         mp.setattr(forensics, "forensics", lambda **kwargs: copy.deepcopy(study))
         mp.setattr(montecarlo, "montecarlo", lambda *args, **kwargs: copy.deepcopy(mc))
-        mp.setattr(montecarlo, "figure", lambda result: None)
+        mp.setattr(figures, "montecarlo_figure", lambda result: None)
         mp.setattr(sweeps, "sweep", lambda *args, **kwargs: copy.deepcopy(sweep))
-        mp.setattr(sweeps, "figure", lambda result: None)
+        mp.setattr(figures, "sweep_figure", lambda result: None)
         yield
 
 

@@ -9,7 +9,7 @@ from ..augmentation import DEG, AugmentedPlant, augmented_plant
 from ..errors import ConfigError
 from ..parameters import MODES, Parameters
 from ..simulation import STEP as SIMULATION_STEP
-from ..simulation import WINDOW_SUBSTEPS, deployment_fraction, exogenous_input, initial_state
+from ..simulation import WINDOW_SUBSTEPS, deployment_fraction, elevon_trim, exogenous_input, initial_state
 from .inputs import check_count, check_positive, check_rng
 
 __all__ = ["QUANTILES", "random_deployment"]
@@ -54,8 +54,14 @@ def _deployment_maps(params: Parameters, f: AugmentedPlant, o: AugmentedPlant, K
     return Psi
 
 
-def _deployment_metrics(params: Parameters, Psi: np.ndarray, xi: np.ndarray, duration: float, chunk: int = 2000) -> dict:
-    """The metrics of :func:`replication.simulation.metrics` for the paths ``[x(t_d); 1]`` (rows of ``xi``)."""
+def _deployment_metrics(params: Parameters, Psi: np.ndarray, xi: np.ndarray, duration: float, trim_deg: float, chunk: int = 2000) -> dict:
+    """The metrics of :func:`replication.simulation.metrics` for the paths ``[x(t_d); 1]`` (rows of ``xi``).
+
+    ``trim_deg`` is the elevon's trim (:func:`replication.simulation.elevon_trim`,
+    deg): the same for every deployment instant, since it is the open-wing
+    equilibrium under the final inputs. As the last entry of every row of
+    ``xi`` is 1, a deviation from it is the linear form ``(e - trim e_5) xi``.
+    """
     STEP = SIMULATION_STEP  # noqa: N806
     n = Psi.shape[0]
     s = deployment_fraction(np.arange(n) * STEP, 0.0, duration)
@@ -68,18 +74,26 @@ def _deployment_metrics(params: Parameters, Psi: np.ndarray, xi: np.ndarray, dur
     a_rows = a_rows - a_rows[0]
     e_scale = 1.0 if r.elevon_unit == "deg" else DEG  # elevon in degrees
     e_rows = Psi[:, 2, :] * e_scale
+    dev_rows = e_rows.copy()
+    dev_rows[:, -1] -= trim_deg
     wts = np.full(n, STEP)
     wts[0] = wts[-1] = STEP / 2
-    d_rows = np.radians(e_rows)
-    W = np.einsum("k,ka,kb->ab", wts, d_rows, d_rows)
-    excursion = np.empty(xi.shape[0])
-    peak = np.empty(xi.shape[0])
+    W = np.einsum("k,ka,kb->ab", wts, np.radians(e_rows), np.radians(e_rows))
+    W_dev = np.einsum("k,ka,kb->ab", wts, np.radians(dev_rows), np.radians(dev_rows))
+    excursion, peak, peak_dev = (np.empty(xi.shape[0]) for _ in range(3))
     for lo in range(0, xi.shape[0], chunk):
         part = xi[lo : lo + chunk]
         excursion[lo : lo + chunk] = np.max(np.abs(part @ a_rows.T), axis=1)
         peak[lo : lo + chunk] = np.max(np.abs(part @ e_rows.T), axis=1)
-    energy = np.einsum("pa,ab,pb->p", xi, W, xi)
-    return {"alpha_peak_excursion_deg": excursion, "elevon_peak_deg": peak, "elevon_energy": energy}
+        peak_dev[lo : lo + chunk] = np.max(np.abs(part @ dev_rows.T), axis=1)
+    return {
+        "alpha_peak_excursion_deg": excursion,
+        "elevon_peak_deg": peak,
+        "elevon_energy": np.einsum("pa,ab,pb->p", xi, W, xi),
+        "elevon_trim_deg": np.full(xi.shape[0], trim_deg),
+        "elevon_peak_deviation_deg": peak_dev,
+        "elevon_deviation_energy": np.einsum("pa,ab,pb->p", xi, W_dev, xi),
+    }
 
 
 def _states_at(A: np.ndarray, x0: np.ndarray, times: np.ndarray, chunk: int = 4096) -> np.ndarray:
@@ -108,8 +122,9 @@ def random_deployment(params: Parameters, gains: dict, n_paths: int, rng: np.ran
     -------
     dict
         ``deploy_time_s`` quantiles, and per design and duration (``f"{T:g}"``)
-        the quantiles ``q05, q50, q95`` of ``alpha_peak_excursion_deg`` (deg),
-        ``elevon_peak_deg`` (deg) and ``elevon_energy`` (rad^2 s), with the
+        the quantiles ``q05, q50, q95`` of every metric of
+        :func:`replication.simulation.metrics` (``alpha_peak_excursion_deg``,
+        the four measures of the elevon's effort and its trim), with the
         fixed ``t_d = 5 s`` value of the Note's scenario (``t_deploy_5s``).
     """
     n_paths, rng = check_count(n_paths, "paths"), check_rng(rng)
@@ -138,10 +153,11 @@ def random_deployment(params: Parameters, gains: dict, n_paths: int, rng: np.ran
         xs = np.hstack([_states_at(A1, x0, td), np.ones((n_paths, 1))])
         x5 = np.hstack([_states_at(A1, x0, fixed), np.ones((1, 1))])
         per = {}
+        trim = elevon_trim(params, g)
         for T in durations:
             Psi = _deployment_maps(params, f, o, K1, K2, float(T), window)
-            metrics = _deployment_metrics(params, Psi, xs, float(T))
-            ref = _deployment_metrics(params, Psi, x5, float(T))
+            metrics = _deployment_metrics(params, Psi, xs, float(T), trim)
+            ref = _deployment_metrics(params, Psi, x5, float(T), trim)
             per[f"{T:g}"] = {key: {**_quantiles(vals), "t_deploy_5s": float(ref[key][0])} for key, vals in metrics.items()}
         out["designs"][name] = per
     return out
