@@ -202,7 +202,7 @@ def _own_outputs(command, args, params, names) -> int:
 
 def add_montecarlo_parser(subparsers) -> argparse.ArgumentParser:
     """Add ``montecarlo [--paths N] [--seed S] [--out DIR] [--if-stale]`` to an argparse ``subparsers``."""
-    from .montecarlo import DEFAULT_HORIZON, DEFAULT_STEP
+    from .montecarlo.defaults import DEFAULT_HORIZON, DEFAULT_STEP
 
     p = subparsers.add_parser("montecarlo", help="Monte Carlo of the jump closed loop: energy gains vs the stochastic levels, random deployment; writes montecarlo.json")
     p.add_argument("--paths", type=int, default=10000, help="sample paths (default: 10000)")
@@ -270,7 +270,7 @@ def _montecarlo_study(args) -> int:
 
 def add_sweep_parser(subparsers) -> argparse.ArgumentParser:
     """Add ``sweep`` to an argparse ``subparsers`` (``python -m replication sweep``)."""
-    from .sweeps import BACKENDS, PARAMS
+    from .sweeps.choices import BACKENDS, PARAMS
 
     p = subparsers.add_parser("sweep", help="certified sweep of the RC, SDH and MJC optima over one parameter; writes sweep-<param>.json/.png/.svg")
     p.add_argument("--param", default="q12", help=f"parameter to sweep: {', '.join(PARAMS)} (default: q12)")
@@ -444,12 +444,12 @@ COMMANDS = {"run": _run, "check": _check, "forensics": _forensics, "montecarlo":
 
 
 def _dispatch(argv) -> int:
-    with interrupt.deferred():  # the threads that importing numpy and the solvers starts block the signals
-        parser = build_parser()
+    parser = build_parser()  # loads no numerical library (replication.lazy)
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # --help
         return exc.code if isinstance(exc.code, int) else 0
+    interrupt.load_threaded_libraries()  # the threads their imports start block the signals
     return COMMANDS[args.command](args)
 
 

@@ -25,7 +25,7 @@ import signal
 import threading
 from contextlib import contextmanager
 
-__all__ = ["SIGNALS", "Interrupted", "handling", "deferred", "check", "arrived", "received", "finish", "stop_children", "worker_init"]
+__all__ = ["SIGNALS", "THREADED_LIBRARIES", "Interrupted", "handling", "deferred", "load_threaded_libraries", "check", "arrived", "received", "finish", "stop_children", "worker_init"]
 
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
 """The signals that interrupt a command."""
@@ -113,6 +113,25 @@ def handling():
         for s, h in previous.items():
             signal.signal(s, h)
         logging.disable(logging_disabled)
+
+
+THREADED_LIBRARIES = ("numpy", "scipy.linalg", "slycot")
+"""The libraries whose import starts threads (each bundles an OpenBLAS that starts its workers when loaded)."""
+
+
+def load_threaded_libraries() -> None:
+    """Import :data:`THREADED_LIBRARIES` inside :func:`deferred`: the threads they start block SIGINT and SIGTERM.
+
+    A process-directed signal is delivered to a thread that does not block it;
+    with every thread but the main one blocking them, the signal reaches the
+    main thread's handler. The command line calls this before a command runs
+    (not for ``--help`` or a command-line error, which need none of them).
+    """
+    import importlib
+
+    with deferred():
+        for name in THREADED_LIBRARIES:
+            importlib.import_module(name)
 
 
 @contextmanager

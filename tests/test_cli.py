@@ -285,7 +285,7 @@ def test_both_entry_points_set_single_threaded_blas_before_numpy():
         "from replication.__main__ import main\n"
         "assert 'numpy' not in sys.modules  # importing the entry point sets nothing and loads no BLAS\n"
         "status = main(['--help'])\n"
-        "assert 'numpy' in sys.modules\n"
+        "assert 'numpy' not in sys.modules  # the parser loads no solver either (replication.lazy)\n"
         "print(status, os.environ['OPENBLAS_NUM_THREADS'], os.environ['OMP_NUM_THREADS'])\n"
     )
     env = {k: v for k, v in os.environ.items() if k not in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS")}

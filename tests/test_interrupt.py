@@ -134,9 +134,9 @@ def test_the_threads_imports_start_block_the_signals():
         """
         import os, signal
         from replication import cli, interrupt
-        with interrupt.deferred():
-            cli.build_parser()
-        import numpy, scipy.linalg, cvxpy
+        cli.build_parser()
+        interrupt.load_threaded_libraries()  # as the command line does before a command
+        import numpy, scipy.linalg, cvxpy, control
         me = os.getpid()
         for t in os.listdir("/proc/self/task"):
             line = next(l for l in open(f"/proc/self/task/{t}/status") if l.startswith("SigBlk"))

@@ -285,7 +285,9 @@ def test_command_line_writes_montecarlo_json(tmp_path, capsys):
     assert "wrote" in capsys.readouterr().out
 
 
-def test_command_line_if_stale_skips_a_current_study_only(tmp_path, capsys):
+def test_command_line_if_stale_skips_a_current_study_only(tmp_path, capsys, monkeypatch):
+    import copy
+
     from replication import artefacts
 
     argv = ("--paths", "40", "--seed", "1", "--out", str(tmp_path), "--horizon", "10", "--step", "0.02", "--quiet")
@@ -293,19 +295,28 @@ def test_command_line_if_stale_skips_a_current_study_only(tmp_path, capsys):
     data = json.loads((tmp_path / "montecarlo.json").read_text())
     assert data[artefacts.DIGEST_KEY] == artefacts.source_digest() and len(data["parameters_digest"]) == 64
     capsys.readouterr()
-    (tmp_path / "montecarlo.json").write_text(json.dumps(data, indent=1, sort_keys=True) + "\n")  # a marker: a rerun rewrites it
+    computed = []
+
+    def canned(params, paths, seed, horizon, step, progress=None):  # the study itself is tested above
+        computed.append(seed)
+        return {**copy.deepcopy(data), "seed": seed}
+
+    monkeypatch.setattr(mc, "montecarlo", canned)
     stamp = (tmp_path / "montecarlo.json").stat().st_mtime_ns
     assert cli.montecarlo_main(_parse(*argv, "--if-stale")) == 0
-    assert "nothing to do" in capsys.readouterr().out and (tmp_path / "montecarlo.json").stat().st_mtime_ns == stamp
+    assert "nothing to do" in capsys.readouterr().out and (tmp_path / "montecarlo.json").stat().st_mtime_ns == stamp and computed == []
     other = list(argv)
     other[3] = "2"  # another seed: not the stored study
     assert cli.montecarlo_main(_parse(*other, "--if-stale")) == 0
-    assert "wrote" in capsys.readouterr().out and json.loads((tmp_path / "montecarlo.json").read_text())["seed"] == 2
-    data = json.loads((tmp_path / "montecarlo.json").read_text())
-    data[artefacts.DIGEST_KEY] = "0" * 64  # computed by another package
-    (tmp_path / "montecarlo.json").write_text(json.dumps(data))
+    assert computed == [2] and json.loads((tmp_path / "montecarlo.json").read_text())["seed"] == 2
+    stored = json.loads((tmp_path / "montecarlo.json").read_text())
+    stored[artefacts.DIGEST_KEY] = "0" * 64  # computed by another package
+    (tmp_path / "montecarlo.json").write_text(json.dumps(stored))
     assert cli.montecarlo_main(_parse(*other, "--if-stale")) == 0
-    assert "wrote" in capsys.readouterr().out
+    assert computed == [2, 2]
+    (tmp_path / "montecarlo.svg").unlink()  # a figure missing: the set is not current
+    assert cli.montecarlo_main(_parse(*other, "--if-stale")) == 0
+    assert computed == [2, 2, 2] and (tmp_path / "montecarlo.svg").is_file()
 
 
 def test_committed_study_is_current():

@@ -15,6 +15,7 @@ from ..augmentation import augmented_plants
 from ..errors import ConfigError
 from ..parameters import MODES, Parameters
 from ..simulation import exogenous_input
+from .defaults import DEFAULT_HORIZON, DEFAULT_STEP
 from .deployment import random_deployment
 from .inputs import check_count, check_gains, check_positive, grid_steps
 from .moments import validate_moments
@@ -23,11 +24,6 @@ from .worstcase import bound_level, deterministic_signals, energy_gain, ratio_es
 
 __all__ = ["DEFAULT_HORIZON", "DEFAULT_STEP", "PATH_FLOATS", "SECONDS_PER_PATH_STEP", "VALIDATION_HORIZON", "SIGNAL_PATHS_DIVISOR", "montecarlo", "estimated_bytes", "estimated_seconds"]
 
-DEFAULT_HORIZON = 300.0
-"""Horizon of the energy-gain runs, s: three open-wing dwell times (``1/q21 = 100 s``)."""
-
-DEFAULT_STEP = 0.01
-"""Grid step, s."""
 
 PATH_FLOATS = 32
 """Floats held per sample path besides its switch steps (state, the two step buffers, energies): measured,

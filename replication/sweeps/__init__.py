@@ -115,33 +115,37 @@ The command line is :mod:`replication.cli` (``replicate sweep``), the figure
 :class:`replication.progress.CountBar`.
 """
 
-from .limits import limits
-from .lmi import COMPILES, FIRST_LADDER, CompiledLMI6
-from .points import COMPILED, DESIGNS, GAMMA_RTOL, PARAMS, RANGES, CompiledRoute, compiled_problem, design_plants, grid, solve_compiled, solve_design, variant
-from .study import BACKENDS, CHUNKS_PER_JOB, LAST_STATS, ROUTES, SECONDS_PER_POINT, estimated_seconds, sweep
+from ..lazy import exports
 
-__all__ = [
-    "PARAMS",
-    "RANGES",
-    "BACKENDS",
-    "ROUTES",
-    "GAMMA_RTOL",
-    "DESIGNS",
-    "FIRST_LADDER",
-    "CHUNKS_PER_JOB",
-    "COMPILES",
-    "LAST_STATS",
-    "SECONDS_PER_POINT",
-    "COMPILED",
-    "grid",
-    "variant",
-    "design_plants",
-    "CompiledLMI6",
-    "CompiledRoute",
-    "compiled_problem",
-    "solve_compiled",
-    "solve_design",
-    "sweep",
-    "limits",
-    "estimated_seconds",
-]
+__getattr__, __dir__, __all__ = exports(
+    __name__,
+    {
+        ".choices": ("PARAMS", "RANGES", "BACKENDS"),
+        ".limits": ("limits",),
+        ".lmi": (
+            "FIRST_LADDER",
+            "COMPILES",
+            "CompiledLMI6",
+        ),
+        ".points": (
+            "GAMMA_RTOL",
+            "DESIGNS",
+            "COMPILED",
+            "grid",
+            "variant",
+            "design_plants",
+            "CompiledRoute",
+            "compiled_problem",
+            "solve_compiled",
+            "solve_design",
+        ),
+        ".study": (
+            "ROUTES",
+            "CHUNKS_PER_JOB",
+            "LAST_STATS",
+            "SECONDS_PER_POINT",
+            "sweep",
+            "estimated_seconds",
+        ),
+    },
+)

@@ -22,6 +22,7 @@ from ..mjls import JumpSystem, optimal_level
 from ..parameters import MODES, Parameters
 from ..riccati import sdh_riccati_gamma
 from ..theorem import TheoremSolution, solve_lmi6
+from .choices import PARAMS, RANGES
 from .lmi import COMPILES, CompiledLMI6
 
 __all__ = [
@@ -42,11 +43,6 @@ __all__ = [
     "static_designs",
 ]
 
-PARAMS = ("q12", "q21", "beta", "rho")
-"""The parameters :func:`~replication.sweeps.sweep` can move."""
-
-RANGES = {"q12": (1e-2, 1e2), "q21": (1e-4, 1.0), "beta": (2.0, 200.0), "rho": (10.0, 1000.0)}
-"""Default range of each parameter (logarithmic grid between the two ends)."""
 
 GAMMA_RTOL = 1e-4
 """Agreement of the two methods (SDH), half-width of the coupled-Riccati bracket (MJC), slack of the bounds."""

@@ -17,13 +17,12 @@ import numpy as np
 
 from ..errors import ConfigError
 from ..parameters import Parameters, default_parameters
+from .choices import BACKENDS
 from .limits import limits
 from .points import COMPILED, check_param, evaluate_chunk, static_designs, variant
 
 __all__ = ["BACKENDS", "ROUTES", "CHUNKS_PER_JOB", "LAST_STATS", "SECONDS_PER_POINT", "sweep", "estimated_seconds"]
 
-BACKENDS = ("loky", "dask", "sequential")
-"""``loky``: joblib's process pool; ``dask``: joblib's Dask backend on a ``dask.distributed`` cluster; ``sequential``: this process."""
 
 ROUTES = (COMPILED.name,)
 """The routes a sweep names (see the package docstring); another route is passed as an object (:class:`~replication.sweeps.points.CompiledRoute`)."""
