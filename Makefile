@@ -5,7 +5,7 @@ PY     := $(VENV)/bin/python
 OUT    ?= figures
 STAMP  := $(VENV)/.installed
 
-.PHONY: env replicate results forensics montecarlo check book test lint browser-deps clean
+.PHONY: env replicate results forensics montecarlo check book test test-fast lint browser-deps clean
 
 env: $(STAMP)
 
@@ -44,9 +44,15 @@ replicate: results forensics montecarlo check book
 browser-deps:
 	@test -x /usr/bin/chromium || { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; }
 
+# Everything, on both cores (pytest-xdist; the browser tests share one worker, which builds the book once).
 test: env browser-deps
 	$(PY) -m ruff check replication tests tools benchmarks
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n 2 --dist loadgroup
+
+# For development (under a minute): no book, no browser, none of the tests marked slow.
+test-fast: env
+	$(PY) -m ruff check replication tests tools benchmarks
+	$(PY) -m pytest -q -n 2 -m "not slow and not browser" --ignore=tests/test_book_build.py
 
 lint: env
 	$(PY) -m ruff check replication tests tools benchmarks

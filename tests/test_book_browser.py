@@ -29,7 +29,7 @@ from urllib.parse import urlsplit
 
 import pytest
 
-pytestmark = pytest.mark.browser
+pytestmark = [pytest.mark.browser, pytest.mark.xdist_group("book")]  # one worker builds the book for all of them
 
 REPO = Path(__file__).resolve().parents[1]
 BOOK = REPO / "book"

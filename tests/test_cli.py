@@ -25,6 +25,7 @@ def two_runs(tmp_path_factory):
     return a, b, ra
 
 
+@pytest.mark.slow
 def test_run_writes_every_output_and_reports_stages(two_runs):
     a, _, ra = two_runs
     assert {p.name for p in a.iterdir()} == OUTPUTS
@@ -38,18 +39,21 @@ def test_run_writes_every_output_and_reports_stages(two_runs):
     assert "design MJC (IV)" in timings
 
 
+@pytest.mark.slow
 def test_two_runs_are_byte_identical(two_runs):
     a, b, _ = two_runs
     for name in sorted(OUTPUTS - {"timings.json"}):
         assert (a / name).read_bytes() == (b / name).read_bytes(), name
 
 
+@pytest.mark.slow
 def test_check_passes_on_a_fresh_run(two_runs):
     a, _, _ = two_runs
     r = run("check", "--results", str(a / "results.json"))
     assert r.returncode == 0, r.stdout + r.stderr
 
 
+@pytest.mark.slow
 def test_check_fails_on_a_tampered_result(two_runs, tmp_path):
     a, _, _ = two_runs
     results = json.loads((a / "results.json").read_text())
@@ -222,6 +226,7 @@ def test_a_numerical_failure_is_one_line_naming_the_stage_and_the_parameter(tmp_
     assert not (tmp_path / "out").exists()
 
 
+@pytest.mark.slow
 def test_check_recompute_finds_what_only_a_rerun_can(two_runs, tmp_path):
     """The honest numbers of a fresh run all agree with a rerun; a forgery consistent through the file does not."""
     a, _, _ = two_runs

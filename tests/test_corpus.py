@@ -21,6 +21,7 @@ def test_the_sample_is_the_documented_one():
     assert len(SAMPLE) == 30 and SAMPLE[:5] == [1, 3, 6, 11, 14]
 
 
+@pytest.mark.slow
 def test_none_is_wrong_and_every_one_is_decided(records):
     outcomes = {r["seed"]: r["outcome"] for r in records}
     assert "wrong" not in outcomes.values()

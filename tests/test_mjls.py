@@ -109,6 +109,7 @@ def test_one_gain_in_every_mode_gives_its_hinf_norm():
     assert lev.lower <= norm <= lev.value
 
 
+@pytest.mark.slow
 @SETTINGS
 @given(st.integers(0, 10_000))
 def test_designed_gains_never_beat_the_proven_bound(seed):

@@ -249,6 +249,7 @@ def small_study(params, gains):
     return mc.montecarlo(params, paths=200, seed=3, horizon=20.0, step=0.02, designs=gains, scenario_paths=50)
 
 
+@pytest.mark.slow
 def test_montecarlo_result_is_json_ready_and_deterministic(params, gains, small_study):
     r = small_study
     for name in DESIGNS:
@@ -274,6 +275,7 @@ def _parse(*argv):
     return parser.parse_args(["montecarlo", *argv])
 
 
+@pytest.mark.slow
 def test_command_line_writes_montecarlo_json(tmp_path, capsys):
     assert cli.montecarlo_main(_parse("--paths", "40", "--seed", "1", "--out", str(tmp_path), "--horizon", "10", "--step", "0.02", "--quiet")) == 0
     text = (tmp_path / "montecarlo.json").read_text()
@@ -285,6 +287,7 @@ def test_command_line_writes_montecarlo_json(tmp_path, capsys):
     assert "wrote" in capsys.readouterr().out
 
 
+@pytest.mark.slow
 def test_command_line_if_stale_skips_a_current_study_only(tmp_path, capsys, monkeypatch):
     import copy
 

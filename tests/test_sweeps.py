@@ -70,6 +70,7 @@ def test_theory_limits_and_bounds(sequential):
     assert lim["MJC >= max(SDH)"]["fails_at"] == [100.0]
 
 
+@pytest.mark.slow
 def test_loky_matches_sequential(sequential):
     loky = sweeps.sweep("q12", VALUES[::-1], backend="loky", n_jobs=2)
     assert dumps(loky) == dumps(sequential)
@@ -79,6 +80,7 @@ def test_loky_matches_sequential(sequential):
     assert all(w["compiles"] <= 2 for w in stats.values())
 
 
+@pytest.mark.slow
 def test_dask_cluster_matches_sequential(sequential):
     distributed = pytest.importorskip("dask.distributed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
