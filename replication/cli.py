@@ -297,7 +297,8 @@ def sweep_main(args) -> int:
     """``python -m replication sweep``: run :func:`replication.sweeps.sweep`, write ``DIR/sweep-<param>.json``, ``.png`` and ``.svg``.
 
     ``args`` is the namespace of :func:`add_sweep_parser` (or a list of command-line
-    words). The three files are written as one set (:func:`replication.files.output_set`). Exit status 0 if every point is certified, 1 otherwise.
+    words). The three files are written as one set (:func:`replication.files.output_set`); the JSON
+    records the package's source digest (:mod:`replication.artefacts`). Exit status 0 if every point is certified, 1 otherwise.
 
     Raises
     ------
@@ -329,8 +330,10 @@ def sweep_main(args) -> int:
 
     matplotlib.use("Agg")
     start = time.perf_counter()
+    digest = artefacts.source_digest()  # of the package that computes, taken before it computes
     with CountBar(f"sweep {args.param}") as bar:
         result = sweep(args.param, grid(args.param, points), base=base, backend=args.backend, scheduler=args.scheduler, n_jobs=jobs, progress=bar)
+    result = {**result, artefacts.DIGEST_KEY: digest}
     elapsed = time.perf_counter() - start
     from .figures import save, sweep_figure
     from .files import output_set

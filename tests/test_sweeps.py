@@ -186,6 +186,9 @@ def test_cli_writes_json_and_deterministic_figures(tmp_path, capsys):
     result = json.loads(text)
     assert text == json.dumps(result, indent=1, sort_keys=True) + "\n"
     assert result["certified"] and [p["value"] for p in result["points"]] == pytest.approx([1e-4, 1.0])
+    from replication import artefacts
+
+    assert artefacts.current(tmp_path / "sweep-q21.json") is not None  # it records the package that computed it
     assert "sweep q21 [" in capsys.readouterr().err  # the progress bar
     import matplotlib
 
