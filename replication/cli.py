@@ -219,8 +219,9 @@ def add_montecarlo_parser(subparsers) -> argparse.ArgumentParser:
 def montecarlo_main(args) -> int:
     """Run :func:`replication.montecarlo.montecarlo` for parsed ``args``; write ``DIR/montecarlo.json`` and its figure.
 
-    The three files are written as one set (:func:`replication.files.output_set`);
-    ``montecarlo.json`` records the package's source digest
+    Each file is written as one step (:func:`replication.files.write_json`,
+    :func:`replication.figures.save`; the command line replaces the three as one set,
+    ``_own_outputs``); ``montecarlo.json`` records the package's source digest
     (:mod:`replication.artefacts`) and the digest of the parameters, so that
     ``--if-stale`` can skip a current study. Exit status: 0 success, 2 bad input (one
     line on stderr naming the parameter), 3 a verification failed.
@@ -232,7 +233,7 @@ def _montecarlo_study(args) -> int:
     import hashlib
 
     from .budget import check_size
-    from .files import check_out_dir, output_set, write_json
+    from .files import check_out_dir, write_json
     from .montecarlo import DEFAULT_HORIZON, DEFAULT_STEP, ProgressBar, estimated_bytes, estimated_seconds, montecarlo
     from .montecarlo.inputs import check_positive
     from .parameters import load_config
@@ -244,9 +245,11 @@ def _montecarlo_study(args) -> int:
         asked = f"{args.paths} paths of {horizon / step:.4g} steps (--horizon / --step)"
         check_size("--paths", asked, estimated_bytes(args.paths, horizon, step, params.Q_matrix), estimated_seconds(args.paths, horizon, step))
     inputs = {"paths": args.paths, "seed": args.seed, "horizon_s": horizon, "step_s": step, "parameters_digest": hashlib.sha256(repr(params).encode()).hexdigest()}
-    names = ("montecarlo.json", "montecarlo.png", "montecarlo.svg")
-    stored = artefacts.current(out / "montecarlo.json", lambda d: all(d.get(k) == v for k, v in inputs.items()))
-    if getattr(args, "if_stale", False) and stored is not None and all((out / name).is_file() for name in names):
+    if (
+        getattr(args, "if_stale", False)
+        and all((out / name).is_file() for name in MONTECARLO_OUTPUTS)
+        and artefacts.current(out / "montecarlo.json", lambda d: all(d.get(k) == v for k, v in inputs.items())) is not None
+    ):
         print(f"{out / 'montecarlo.json'} is current (this package's source digest, the same paths, seed, horizon, step and parameters): nothing to do")
         return 0
     start = time.perf_counter()
@@ -259,9 +262,9 @@ def _montecarlo_study(args) -> int:
     matplotlib.use("Agg")
     from .figures import montecarlo_figure, save
 
-    with output_set(out, names) as tmp:
-        write_json(tmp / "montecarlo.json", result)
-        save(montecarlo_figure(result), tmp / "montecarlo")
+    out.mkdir(parents=True, exist_ok=True)
+    write_json(out / "montecarlo.json", result)
+    save(montecarlo_figure(result), out / "montecarlo")
     d = result["designs"]
     summary = ", ".join(f"{k} {v['estimate']:.4g} +- {v['standard_error']:.2g} (bound {v['bound']:.4g})" for k, v in d.items())
     print(f"wrote {out / 'montecarlo.json'} in {time.perf_counter() - start:.1f} s: {summary}; validation max |z| {result['validation']['max_abs_z_score']:.2f}")
@@ -297,8 +300,9 @@ def sweep_main(args) -> int:
     """``python -m replication sweep``: run :func:`replication.sweeps.sweep`, write ``DIR/sweep-<param>.json``, ``.png`` and ``.svg``.
 
     ``args`` is the namespace of :func:`add_sweep_parser` (or a list of command-line
-    words). The three files are written as one set (:func:`replication.files.output_set`); the JSON
-    records the package's source digest (:mod:`replication.artefacts`). Exit status 0 if every point is certified, 1 otherwise.
+    words). Each file is written as one step (:func:`replication.files.write_json`,
+    :func:`replication.figures.save`; the command line replaces the three as one set,
+    ``_own_outputs``); the JSON records the package's source digest (:mod:`replication.artefacts`). Exit status 0 if every point is certified, 1 otherwise.
 
     Raises
     ------
@@ -336,12 +340,11 @@ def sweep_main(args) -> int:
     result = {**result, artefacts.DIGEST_KEY: digest}
     elapsed = time.perf_counter() - start
     from .figures import save, sweep_figure
-    from .files import output_set
 
+    out.mkdir(parents=True, exist_ok=True)
     stem = out / f"sweep-{args.param}"
-    with output_set(out, tuple(stem.name + ext for ext in (".json", ".png", ".svg"))) as tmp:
-        write_json(tmp / f"{stem.name}.json", result)
-        save(sweep_figure(result), tmp / stem.name)
+    write_json(stem.with_suffix(".json"), result)
+    save(sweep_figure(result), stem)
     n_ok = sum(p["certified"] for p in result["points"])
     print(f"wrote {stem}.json/.png/.svg in {elapsed:.1f} s ({args.backend}): {n_ok} of {len(result['points'])} points certified")
     for key, lim in result["limits"].items():
