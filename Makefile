@@ -44,15 +44,16 @@ replicate: results forensics montecarlo check book
 browser-deps:
 	@test -x /usr/bin/chromium || { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; }
 
-# Everything, on both cores (pytest-xdist; the browser tests share one worker, which builds the book once).
+# Everything, on both cores (pytest-xdist). --dist loadscope keeps each test module on one worker, so a
+# module's fixtures (two runs of the command line, the corpus, the built book) are computed once.
 test: env browser-deps
 	$(PY) -m ruff check replication tests tools benchmarks
-	$(PY) -m pytest -q -n 2 --dist loadgroup
+	$(PY) -m pytest -q -n 2 --dist loadscope
 
 # For development (under a minute): no book, no browser, none of the tests marked slow.
 test-fast: env
 	$(PY) -m ruff check replication tests tools benchmarks
-	$(PY) -m pytest -q -n 2 -m "not slow and not browser" --ignore=tests/test_book_build.py
+	$(PY) -m pytest -q -n 2 --dist loadscope -m "not slow and not browser" --ignore=tests/test_book_build.py
 
 lint: env
 	$(PY) -m ruff check replication tests tools benchmarks

@@ -29,7 +29,7 @@ from urllib.parse import urlsplit
 
 import pytest
 
-pytestmark = [pytest.mark.browser, pytest.mark.xdist_group("book")]  # one worker builds the book for all of them
+pytestmark = pytest.mark.browser  # one module: under --dist loadscope one worker builds the book for all of its tests
 
 REPO = Path(__file__).resolve().parents[1]
 BOOK = REPO / "book"
@@ -69,9 +69,10 @@ def _skip_or_fail(reason: str) -> None:
 
 
 def _sources() -> list[Path]:
-    files = list(BOOK.glob("*.md")) + [BOOK / "_config.yml", BOOK / "_toc.yml"]
+    files = list(BOOK.glob("*.md")) + list(BOOK.glob("*.py")) + [BOOK / "_config.yml", BOOK / "_toc.yml"]
     files += list((BOOK / "tools").glob("*"))
     files += list((REPO / "replication").rglob("*.py"))
+    files += list((REPO / "figures").glob("*.json")) + list((REPO / "benchmarks" / "results").glob("*.json"))  # what the chapters read
     return [f for f in files if f.is_file()]
 
 
