@@ -160,6 +160,19 @@ def per_build(name: str, fn, *args, **kwargs):
     return value
 
 
+def stored_source(read: list[bool], where: str) -> str:
+    """Where a page's numbers come from: the stored, current files ``where`` or a computation at this build.
+
+    ``read`` holds, per stored study the page shows, whether it was read (it records this package's
+    source digest and the same inputs: :func:`replication.artefacts.records`) or computed now.
+    """
+    if all(read):
+        return f"{where}, current for this package (its source digest and the same inputs)"
+    if not any(read):
+        return f"computed at this build ({where} is missing or not current)"
+    return f"{sum(read)} of {len(read)} read from {where}, the others computed at this build (not current)"
+
+
 def show_figure(fig, dpi: int = 110) -> None:
     """Display a matplotlib figure as a PNG and close it.
 

@@ -15,10 +15,13 @@ import json
 from collections.abc import Callable
 from pathlib import Path
 
-__all__ = ["DIGEST_KEY", "source_digest", "current", "load_or_compute"]
+__all__ = ["DIGEST_KEY", "PARAMETERS_KEY", "source_digest", "parameters_digest", "current", "records", "load_or_compute"]
 
 DIGEST_KEY = "source_digest"
 """The key under which an artefact records the digest of the package that computed it."""
+
+PARAMETERS_KEY = "parameters_digest"
+"""The key under which a study records the :func:`parameters_digest` of the parameters it was computed for."""
 
 _SUFFIXES = (".py", ".json", ".toml")
 
@@ -40,6 +43,18 @@ def source_digest() -> str:
     return digest.hexdigest()
 
 
+def parameters_digest(params) -> str:
+    """SHA-256 of ``repr(params)``: which :class:`~replication.parameters.Parameters` a study was computed for.
+
+    Example
+    -------
+    >>> from replication.parameters import default_parameters
+    >>> parameters_digest(default_parameters()) == parameters_digest(default_parameters())
+    True
+    """
+    return hashlib.sha256(repr(params).encode()).hexdigest()
+
+
 def current(path, accept: Callable[[dict], bool] | None = None) -> dict | None:
     """The JSON artefact at ``path`` if it records the package's digest (and ``accept`` holds), else ``None``.
 
@@ -59,6 +74,20 @@ def current(path, accept: Callable[[dict], bool] | None = None) -> dict | None:
     if not isinstance(data, dict) or data.get(DIGEST_KEY) != source_digest():
         return None
     return data if accept is None or accept(data) else None
+
+
+def records(inputs: dict) -> Callable[[dict], bool]:
+    """The test that a loaded study records every key of ``inputs`` with its value (an ``accept`` of :func:`current`).
+
+    The one test of the commands' ``--if-stale`` and of the book's reading of a stored study
+    (:func:`replication.montecarlo.study_inputs`, :func:`replication.sweeps.study_inputs`).
+
+    Example
+    -------
+    >>> records({"paths": 40})({"paths": 40, "seed": 1}), records({"paths": 40})({"paths": 2})
+    (True, False)
+    """
+    return lambda data: all(data.get(k) == v for k, v in inputs.items())
 
 
 def load_or_compute(path, compute: Callable[[], dict], accept: Callable[[dict], bool] | None = None) -> tuple[dict, bool]:

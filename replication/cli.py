@@ -61,6 +61,8 @@ MONTECARLO_OUTPUTS = ("montecarlo.json", "montecarlo.png", "montecarlo.svg")
 RESULTS_MAX_BYTES = 64 << 20
 """Largest results file ``check`` reads, bytes (64 MiB; ``run`` writes about 100 kB)."""
 
+READING_HELP = "a registered reading of the Note applied to the parameters (replication.forensics.REGISTRY); note: the one that reproduces the printed numbers"
+
 _STAGE_LINE = re.compile(r"^\[\s*\d+\]\s+(?P<name>.+?)\s+-?[\d.]+ s$")
 
 
@@ -81,6 +83,27 @@ def _parameters(config):
     from .parameters import load_config, validate_physical
 
     return validate_physical(load_config(config))
+
+
+def _study_parameters(args):
+    """The parameters of ``--config`` with the registered reading of ``--reading`` applied (``note``: the Note's reading)."""
+    params = _parameters(getattr(args, "config", None))
+    reading = getattr(args, "reading", None)
+    if reading is None:
+        return params
+    from .forensics import NOTE_READING, REGISTRY, reading_spec
+    from .parameters import validate_physical
+
+    ids = [spec.id for spec in REGISTRY]
+    name = NOTE_READING if reading == "note" else reading
+    if name not in ids:
+        raise ConfigError(f"--reading: {reading!r} is not a registered reading; known: note ({NOTE_READING}), {', '.join(ids)}")
+    return validate_physical(reading_spec(name).parameters(params))
+
+
+def _is_current(out: Path, names, inputs: dict) -> bool:
+    """``--if-stale``: every file of the set is in ``out`` and its JSON (the first name) is current for ``inputs``."""
+    return all((out / name).is_file() for name in names) and artefacts.current(out / names[0], artefacts.records(inputs)) is not None
 
 
 def _advice(params) -> str:
@@ -202,15 +225,16 @@ def _own_outputs(command, args, params, names) -> int:
 
 def add_montecarlo_parser(subparsers) -> argparse.ArgumentParser:
     """Add ``montecarlo [--paths N] [--seed S] [--out DIR] [--if-stale]`` to an argparse ``subparsers``."""
-    from .montecarlo.defaults import DEFAULT_HORIZON, DEFAULT_STEP
+    from .montecarlo.defaults import DEFAULT_HORIZON, DEFAULT_PATHS, DEFAULT_SEED, DEFAULT_STEP
 
     p = subparsers.add_parser("montecarlo", help="Monte Carlo of the jump closed loop: energy gains vs the stochastic levels, random deployment; writes montecarlo.json")
-    p.add_argument("--paths", type=int, default=10000, help="sample paths (default: 10000)")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default: 0)")
+    p.add_argument("--paths", type=int, default=DEFAULT_PATHS, help=f"sample paths (default: {DEFAULT_PATHS})")
+    p.add_argument("--seed", type=int, default=DEFAULT_SEED, help=f"random seed (default: {DEFAULT_SEED})")
     p.add_argument("--out", default="figures", help="output directory (default: figures)")
     p.add_argument("--horizon", type=float, default=DEFAULT_HORIZON, help=f"horizon of the energy-gain runs, s (default: {DEFAULT_HORIZON:g})")
     p.add_argument("--step", type=float, default=DEFAULT_STEP, help=f"grid step, s (default: {DEFAULT_STEP:g})")
     p.add_argument("--config", default=None, help="TOML file overriding the Note's parameters")
+    p.add_argument("--reading", default=None, help=READING_HELP)
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--if-stale", action="store_true", help="do nothing if --out holds a current montecarlo.json (same source digest, paths, seed, horizon, step and parameters)")
     return p
@@ -230,33 +254,26 @@ def montecarlo_main(args) -> int:
 
 
 def _montecarlo_study(args) -> int:
-    import hashlib
-
     from .budget import check_size
     from .files import check_out_dir, write_json
-    from .montecarlo import DEFAULT_HORIZON, DEFAULT_STEP, ProgressBar, estimated_bytes, estimated_seconds, montecarlo
+    from .montecarlo import DEFAULT_HORIZON, DEFAULT_STEP, ProgressBar, estimated_bytes, estimated_seconds, montecarlo, study_inputs
     from .montecarlo.inputs import check_positive
-    from .parameters import load_config
 
-    params = load_config(getattr(args, "config", None))
+    params = _study_parameters(args)
     out = check_out_dir(args.out)
     horizon, step = check_positive(getattr(args, "horizon", DEFAULT_HORIZON), "horizon"), check_positive(getattr(args, "step", DEFAULT_STEP), "step")
     if isinstance(args.paths, int) and args.paths >= 1:
         asked = f"{args.paths} paths of {horizon / step:.4g} steps (--horizon / --step)"
         check_size("--paths", asked, estimated_bytes(args.paths, horizon, step, params.Q_matrix), estimated_seconds(args.paths, horizon, step))
-    inputs = {"paths": args.paths, "seed": args.seed, "horizon_s": horizon, "step_s": step, "parameters_digest": hashlib.sha256(repr(params).encode()).hexdigest()}
-    if (
-        getattr(args, "if_stale", False)
-        and all((out / name).is_file() for name in MONTECARLO_OUTPUTS)
-        and artefacts.current(out / "montecarlo.json", lambda d: all(d.get(k) == v for k, v in inputs.items())) is not None
-    ):
+    inputs = study_inputs(params, args.paths, args.seed, horizon, step)
+    if getattr(args, "if_stale", False) and _is_current(out, MONTECARLO_OUTPUTS, inputs):
         print(f"{out / 'montecarlo.json'} is current (this package's source digest, the same paths, seed, horizon, step and parameters): nothing to do")
         return 0
     start = time.perf_counter()
     digest = artefacts.source_digest()  # of the package that computes, taken before it computes
     with ProgressBar() as bar:
         result = montecarlo(params, paths=args.paths, seed=args.seed, horizon=horizon, step=step, progress=None if getattr(args, "quiet", False) else bar)
-    result = {**result, "parameters_digest": inputs["parameters_digest"], artefacts.DIGEST_KEY: digest}
+    result = {**result, artefacts.PARAMETERS_KEY: inputs[artefacts.PARAMETERS_KEY], artefacts.DIGEST_KEY: digest}
     import matplotlib
 
     matplotlib.use("Agg")
@@ -275,15 +292,32 @@ def add_sweep_parser(subparsers) -> argparse.ArgumentParser:
     """Add ``sweep`` to an argparse ``subparsers`` (``python -m replication sweep``)."""
     from .sweeps.choices import BACKENDS, PARAMS
 
-    p = subparsers.add_parser("sweep", help="certified sweep of the RC, SDH and MJC optima over one parameter; writes sweep-<param>.json/.png/.svg")
-    p.add_argument("--param", default="q12", help=f"parameter to sweep: {', '.join(PARAMS)} (default: q12)")
+    p = subparsers.add_parser("sweep", help="certified sweep of the RC, SDH and MJC optima over one parameter (or all); writes sweep-<param>.json/.png/.svg")
+    p.add_argument("--param", default="q12", help=f"parameter to sweep: {', '.join(PARAMS)}, or all (default: q12)")
     p.add_argument("--points", default="9", help="number of points, at least 2 (default: 9)")
     p.add_argument("--backend", default="loky", help=f"{', '.join(BACKENDS)} (default: loky)")
     p.add_argument("--scheduler", default=None, help="Dask scheduler address (backend dask; default: a local cluster)")
     p.add_argument("--jobs", default="2", help="workers (default: 2)")
     p.add_argument("--out", default="figures", help="output directory (default: figures)")
     p.add_argument("--config", default=None, help="TOML file overriding the Note's parameters")
+    p.add_argument("--reading", default=None, help=READING_HELP)
+    p.add_argument("--if-stale", action="store_true", help="skip a parameter whose sweep in --out is current (same source digest, grid and parameters)")
     return p
+
+
+def _sweep_params(param: str) -> tuple[str, ...]:
+    """The parameters ``--param`` names (``all``: every one of :data:`replication.sweeps.PARAMS`)."""
+    from .sweeps.choices import PARAMS
+
+    if param == "all":
+        return PARAMS
+    if param not in PARAMS:
+        raise ConfigError(f"--param: {param!r} is not one of {', '.join(PARAMS)} or all")
+    return (param,)
+
+
+def _sweep_outputs(param: str) -> tuple[str, ...]:
+    return tuple(f"sweep-{param}.{e}" for e in ("json", "png", "svg"))
 
 
 def _int_arg(name: str, text, least: int) -> int:
@@ -300,67 +334,78 @@ def sweep_main(args) -> int:
     """``python -m replication sweep``: run :func:`replication.sweeps.sweep`, write ``DIR/sweep-<param>.json``, ``.png`` and ``.svg``.
 
     ``args`` is the namespace of :func:`add_sweep_parser` (or a list of command-line
-    words). Each file is written as one step (:func:`replication.files.write_json`,
-    :func:`replication.figures.save`; the command line replaces the three as one set,
-    ``_own_outputs``); the JSON records the package's source digest (:mod:`replication.artefacts`). Exit status 0 if every point is certified, 1 otherwise.
+    words); ``--param all`` sweeps each parameter in turn. Each file is written as one step
+    (:func:`replication.files.write_json`, :func:`replication.figures.save`; the command line
+    replaces the files as one set, ``_own_outputs``); the JSON records the package's source
+    digest and the parameters' (:mod:`replication.artefacts`), so that ``--if-stale`` skips a
+    current sweep. Exit status 0 if every point is certified, 1 otherwise.
 
     Raises
     ------
     ConfigError
-        Named ``--param``, ``--points``, ``--backend``, ``--jobs``, ``--scheduler`` or ``--out``.
+        Named ``--param``, ``--points``, ``--backend``, ``--jobs``, ``--scheduler``, ``--reading`` or ``--out``.
     """
     from .budget import check_size, check_workers
-    from .files import check_out_dir, write_json
-    from .parameters import load_config
+    from .files import check_out_dir
     from .progress import CountBar
-    from .sweeps import BACKENDS, PARAMS, estimated_seconds, grid, sweep
+    from .sweeps import BACKENDS, estimated_seconds, grid, study_inputs, sweep
 
     if not isinstance(args, argparse.Namespace):
         parser = CommandLineParser(prog="replicate")
         add_sweep_parser(parser.add_subparsers(dest="command", required=True))
         args = parser.parse_args(["sweep", *list(args)])
-    if args.param not in PARAMS:
-        raise ConfigError(f"--param: {args.param!r} is not one of {', '.join(PARAMS)}")
+    names = _sweep_params(args.param)
     points = _int_arg("--points", args.points, 2)
     jobs = check_workers("--jobs", _int_arg("--jobs", getattr(args, "jobs", 2), 1))
-    check_size("--points", points, needed_seconds=estimated_seconds(points, jobs))
+    check_size("--points", points * len(names), needed_seconds=estimated_seconds(points * len(names), jobs))
     if args.backend not in BACKENDS:
         raise ConfigError(f"--backend: {args.backend!r} is not one of {', '.join(BACKENDS)}")
     if args.scheduler is not None and args.backend != "dask":
         raise ConfigError(f"--scheduler: needs --backend dask (got {args.backend!r})")
     out = check_out_dir(args.out)
-    base = load_config(getattr(args, "config", None))
+    base = _study_parameters(args)
     import matplotlib
 
     matplotlib.use("Agg")
-    start = time.perf_counter()
-    digest = artefacts.source_digest()  # of the package that computes, taken before it computes
-    with CountBar(f"sweep {args.param}") as bar:
-        result = sweep(args.param, grid(args.param, points), base=base, backend=args.backend, scheduler=args.scheduler, n_jobs=jobs, progress=bar)
-    result = {**result, artefacts.DIGEST_KEY: digest}
-    elapsed = time.perf_counter() - start
     from .figures import save, sweep_figure
+    from .files import write_json
 
-    out.mkdir(parents=True, exist_ok=True)
-    stem = out / f"sweep-{args.param}"
-    write_json(stem.with_suffix(".json"), result)
-    save(sweep_figure(result), stem)
-    n_ok = sum(p["certified"] for p in result["points"])
-    print(f"wrote {stem}.json/.png/.svg in {elapsed:.1f} s ({args.backend}): {n_ok} of {len(result['points'])} points certified")
-    for key, lim in result["limits"].items():
-        print(f"  {key}: {'holds' if lim.get('holds') else ('not checked' if lim.get('checked') is False else 'does NOT hold')}" + (f" (fails at {lim['fails_at']})" if lim.get("fails_at") else ""))
-    return 0 if result["certified"] else 1
+    status = 0
+    for param in names:
+        values = grid(param, points)
+        inputs = study_inputs(param, values, base)
+        stem = out / f"sweep-{param}"
+        if getattr(args, "if_stale", False) and _is_current(out, _sweep_outputs(param), inputs):
+            print(f"{stem}.json is current (this package's source digest, the same grid and parameters): nothing to do")
+            continue
+        start = time.perf_counter()
+        digest = artefacts.source_digest()  # of the package that computes, taken before it computes
+        with CountBar(f"sweep {param}") as bar:
+            result = sweep(param, values, base=base, backend=args.backend, scheduler=args.scheduler, n_jobs=jobs, progress=bar)
+        result = {**result, artefacts.PARAMETERS_KEY: inputs[artefacts.PARAMETERS_KEY], artefacts.DIGEST_KEY: digest}
+        elapsed = time.perf_counter() - start
+        out.mkdir(parents=True, exist_ok=True)
+        write_json(stem.with_suffix(".json"), result)
+        save(sweep_figure(result), stem)
+        n_ok = sum(p["certified"] for p in result["points"])
+        print(f"wrote {stem}.json/.png/.svg in {elapsed:.1f} s ({args.backend}): {n_ok} of {len(result['points'])} points certified")
+        for key, lim in result["limits"].items():
+            print(
+                f"  {key}: {'holds' if lim.get('holds') else ('not checked' if lim.get('checked') is False else 'does NOT hold')}" + (f" (fails at {lim['fails_at']})" if lim.get("fails_at") else "")
+            )
+        status = status if result["certified"] else 1
+    return status
 
 
 def _montecarlo(args) -> int:
-    return _own_outputs(montecarlo_main, args, _parameters(args.config), MONTECARLO_OUTPUTS)
+    return _own_outputs(montecarlo_main, args, _study_parameters(args), MONTECARLO_OUTPUTS)
 
 
 def _sweep(args) -> int:
-    from .sweeps import PARAMS
+    from .sweeps.choices import PARAMS
 
-    names = tuple(f"sweep-{args.param}.{e}" for e in ("json", "png", "svg")) if args.param in PARAMS else ()
-    return _own_outputs(sweep_main, args, _parameters(args.config), names)
+    params = PARAMS if args.param == "all" else (args.param,) if args.param in PARAMS else ()
+    return _own_outputs(sweep_main, args, _study_parameters(args), tuple(n for p in params for n in _sweep_outputs(p)))
 
 
 def _load_results(path: Path) -> dict:

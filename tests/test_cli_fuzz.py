@@ -203,8 +203,8 @@ OPTIONS = {
     "run": ("--out", "--config"),
     "check": ("--results", "--recompute"),
     "forensics": ("--out", "--workers", "--only", "--if-stale"),
-    "montecarlo": ("--paths", "--seed", "--out", "--horizon", "--step", "--config", "--quiet", "--if-stale"),
-    "sweep": ("--param", "--points", "--backend", "--scheduler", "--jobs", "--out", "--config"),
+    "montecarlo": ("--paths", "--seed", "--out", "--horizon", "--step", "--config", "--reading", "--quiet", "--if-stale"),
+    "sweep": ("--param", "--points", "--backend", "--scheduler", "--jobs", "--out", "--config", "--reading", "--if-stale"),
 }
 FLAGS = ("--recompute", "--quiet", "--if-stale")
 PATHS = {
@@ -214,7 +214,7 @@ PATHS = {
 }
 words = st.sampled_from(
     ["abc", "", "-1", "0", "1", "2", "3", "7", "1e9", "nan", "inf", "1" * 30, "0.5", "1e-300"]
-    + ["q12", "q21", "beta", "gamma", "loky", "dask", "sequential", "threads", "tcp://127.0.0.1:1", "as_printed", "ca_q_Zq,nope"]
+    + ["q12", "q21", "beta", "gamma", "loky", "dask", "sequential", "threads", "tcp://127.0.0.1:1", "as_printed", "ca_q_Zq,nope", "note", "all", "coupling_Xi"]
 )
 
 

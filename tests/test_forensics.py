@@ -103,18 +103,21 @@ def test_errata_carry_computed_evidence():
 
 @pytest.mark.slow
 def test_forensics_cli_writes_a_sorted_deterministic_file(tmp_path):
-    args = [sys.executable, "-m", "replication", "forensics", "--only", "as_printed,ca_q_Zq", "--out"]
+    """One process, one reading after the other (``--workers 1``), gives the committed study's numbers exactly:
+    ``make forensics`` computed those on two worker processes, so the two routes agree number for number."""
+    args = [sys.executable, "-m", "replication", "forensics", "--only", "as_printed,ca_q_Zq", "--workers", "1", "--out"]
     a = subprocess.run([*args, str(tmp_path / "a")], capture_output=True, text=True)
     assert a.returncode == 0, a.stderr
-    b = subprocess.run([*args, str(tmp_path / "b"), "--workers", "1"], capture_output=True, text=True)
-    assert b.returncode == 0, b.stderr
     text = (tmp_path / "a" / "forensics.json").read_text()
-    assert text == (tmp_path / "b" / "forensics.json").read_text()
     study = json.loads(text)
+    assert text == json.dumps(study, indent=1, sort_keys=True) + "\n"
     assert [r["id"] for r in study["readings"]] == ["as_printed", "ca_q_Zq"]
+    committed = {r["id"]: r for r in STUDY["readings"]}
     for r in study["readings"]:
         assert set(r) >= {"id", "description", "changes", "results", "max_rel_error"}
         assert set(r["results"]) >= {"designs", "deterministic_hinf", "stochastic_level", "published_gains"}
+        assert r == committed[r["id"]], r["id"]
+    assert study["fit"] == STUDY["fit"]
     assert study["conclusion"]["reproducing"] == ["ca_q_Zq"]
     bad = subprocess.run([*args[:5], "nope", "--out", str(tmp_path / "c")], capture_output=True, text=True)
     assert bad.returncode == 2 and "no registered reading 'nope'" in bad.stderr and not (tmp_path / "c").exists()

@@ -1,6 +1,7 @@
 """Monte Carlo of the jump closed loop (3): mode law, exact step maps, moments, energy gain, scenario, CLI."""
 
 import argparse
+import contextlib
 import io
 import json
 from pathlib import Path
@@ -275,26 +276,39 @@ def _parse(*argv):
     return parser.parse_args(["montecarlo", *argv])
 
 
+CLI_ARGV = ("--paths", "40", "--seed", "1", "--horizon", "10", "--step", "0.02", "--quiet")
+
+
+@pytest.fixture(scope="module")
+def cli_study(tmp_path_factory):
+    """One run of the command line (its output folder and what it printed), shared by the tests that read it."""
+    out, printed = tmp_path_factory.mktemp("montecarlo"), io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        assert cli.montecarlo_main(_parse(*CLI_ARGV, "--out", str(out))) == 0
+    return out, printed.getvalue()
+
+
 @pytest.mark.slow
-def test_command_line_writes_montecarlo_json(tmp_path, capsys):
-    assert cli.montecarlo_main(_parse("--paths", "40", "--seed", "1", "--out", str(tmp_path), "--horizon", "10", "--step", "0.02", "--quiet")) == 0
-    text = (tmp_path / "montecarlo.json").read_text()
+def test_command_line_writes_montecarlo_json(cli_study):
+    out, printed = cli_study
+    text = (out / "montecarlo.json").read_text()
     assert text.endswith("}\n")
     data = json.loads(text)
     assert json.dumps(data, indent=1, sort_keys=True) + "\n" == text
     assert data["paths"] == 40 and data["seed"] == 1 and set(data["designs"]) == set(DESIGNS)
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["montecarlo.json", "montecarlo.png", "montecarlo.svg"]  # no temporary file left
-    assert "wrote" in capsys.readouterr().out
+    assert sorted(p.name for p in out.iterdir()) == ["montecarlo.json", "montecarlo.png", "montecarlo.svg"]  # no temporary file left
+    assert "wrote" in printed
 
 
 @pytest.mark.slow
-def test_command_line_if_stale_skips_a_current_study_only(tmp_path, capsys, monkeypatch):
+def test_command_line_if_stale_skips_a_current_study_only(cli_study, tmp_path, capsys, monkeypatch):
     import copy
+    import shutil
 
     from replication import artefacts
 
-    argv = ("--paths", "40", "--seed", "1", "--out", str(tmp_path), "--horizon", "10", "--step", "0.02", "--quiet")
-    assert cli.montecarlo_main(_parse(*argv)) == 0
+    shutil.copytree(cli_study[0], tmp_path, dirs_exist_ok=True)
+    argv = (*CLI_ARGV, "--out", str(tmp_path))
     data = json.loads((tmp_path / "montecarlo.json").read_text())
     assert data[artefacts.DIGEST_KEY] == artefacts.source_digest() and len(data["parameters_digest"]) == 64
     capsys.readouterr()
@@ -322,12 +336,17 @@ def test_command_line_if_stale_skips_a_current_study_only(tmp_path, capsys, monk
     assert computed == [2, 2, 2] and (tmp_path / "montecarlo.svg").is_file()
 
 
-def test_committed_study_is_current():
-    """figures/montecarlo.json was computed by this package (``make montecarlo`` recomputes it otherwise)."""
+@pytest.mark.parametrize("folder, reading, paths, horizon", [("", False, mc.DEFAULT_PATHS, mc.DEFAULT_HORIZON), ("note_reading", True, mc.READING_PATHS, mc.READING_HORIZON)])
+def test_committed_studies_are_current(folder, reading, paths, horizon):
+    """``make montecarlo`` computed them with this package, for the inputs the book reads (Chapter 12)."""
     from replication import artefacts
+    from replication.forensics import NOTE_READING, reading_spec
+    from replication.parameters import default_parameters
 
-    stored = Path(__file__).resolve().parent.parent / "figures" / "montecarlo.json"
-    assert artefacts.current(stored) is not None, "figures/montecarlo.json is stale: run `make montecarlo`"
+    params = reading_spec(NOTE_READING).parameters(default_parameters()) if reading else default_parameters()
+    stored = Path(__file__).resolve().parent.parent / "figures" / folder / "montecarlo.json"
+    inputs = mc.study_inputs(params, paths, mc.DEFAULT_SEED, horizon)
+    assert artefacts.current(stored, artefacts.records(inputs)) is not None, f"figures/{folder + '/' if folder else ''}montecarlo.json is stale: run `make montecarlo`"
 
 
 def test_command_line_rejects_bad_input(tmp_path, capsys):

@@ -8,12 +8,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from replication import cli, sweeps
+from replication import artefacts, cli, sweeps
 from replication.augmentation import augmented_plants
 from replication.errors import ConfigError
+from replication.forensics import NOTE_READING, reading_spec
 from replication.parameters import default_parameters
 from replication.sdp import scale_plant, state_scaling
 from replication.theorem import lmi6_blocks, solve_lmi6
+
+ROOT = Path(__file__).resolve().parent.parent
 
 VALUES = [0.01, 0.1, 1.0, 100.0]
 """A small q12 sweep: both ends of the range and the printed q12 = 1."""
@@ -21,7 +24,7 @@ VALUES = [0.01, 0.1, 1.0, 100.0]
 
 def sweep_routes():
     """``benchmarks/sweep_routes.py``: the routes the benchmark measures against the package's compiled one."""
-    path = Path(__file__).resolve().parent.parent / "benchmarks" / "sweep_routes.py"
+    path = ROOT / "benchmarks" / "sweep_routes.py"
     spec = importlib.util.spec_from_file_location("sweep_routes", path)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
@@ -164,6 +167,8 @@ def test_bad_input_names_the_parameter(kwargs, name):
         (["--backend", "threads"], "--backend"),
         (["--jobs", "0"], "--jobs"),
         (["--backend", "loky", "--scheduler", "tcp://127.0.0.1:1"], "--scheduler"),
+        (["--reading", "ca_q"], "--reading"),
+        (["--param", "all", "--points", "100000"], "--points"),
     ],
 )
 def test_cli_bad_input(argv, name, tmp_path):
@@ -200,3 +205,48 @@ def test_cli_writes_json_and_deterministic_figures(tmp_path, capsys):
     save(sweep_figure(result), again / "sweep-q21")
     for ext in (".png", ".svg"):
         assert (again / f"sweep-q21{ext}").read_bytes() == (tmp_path / f"sweep-q21{ext}").read_bytes()
+
+
+def test_param_all_and_if_stale_skip_only_a_current_sweep(tmp_path, capsys, monkeypatch):
+    """``--param all`` writes a set per parameter; ``--if-stale`` skips a parameter whose set is current for the same grid
+    and parameters (``--reading`` among them), and recomputes any other."""
+    computed = []
+    real = sweeps.sweep
+
+    def counted(param, values, **kwargs):
+        computed.append(param)
+        return real(param, values, **kwargs)
+
+    monkeypatch.setattr(sweeps, "sweep", counted)
+    argv = ["--param", "all", "--points", "2", "--backend", "sequential", "--out", str(tmp_path)]
+    assert cli.sweep_main(argv) == 0 and computed == list(sweeps.PARAMS)
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(f"sweep-{p}.{e}" for p in sweeps.PARAMS for e in ("json", "png", "svg"))
+    assert cli.sweep_main([*argv, "--if-stale"]) == 0 and computed == list(sweeps.PARAMS)
+    assert capsys.readouterr().out.count("nothing to do") == len(sweeps.PARAMS)
+    (tmp_path / "sweep-beta.png").unlink()  # a figure missing: that set is not current
+    assert cli.sweep_main([*argv, "--if-stale"]) == 0 and computed[4:] == ["beta"]
+    assert cli.sweep_main(["--param", "q21", *argv[4:], "--points", "3", "--if-stale"]) == 0 and computed[5:] == ["q21"]  # another grid
+    assert cli.sweep_main(["--param", "rho", *argv[2:], "--reading", "note", "--if-stale"]) == 0 and computed[6:] == ["rho"]  # other parameters
+    stored = json.loads((tmp_path / "sweep-rho.json").read_text())
+    assert stored["base"]["reading"] == {"ca_q": "Zq"} and stored["parameters_digest"] != artefacts.parameters_digest(default_parameters())
+
+
+STORED = ROOT / "figures"
+
+
+@pytest.mark.parametrize("folder, points, reading", [("sweeps", sweeps.STORED_POINTS, None), ("note_reading", sweeps.STORED_READING_POINTS, NOTE_READING)])
+def test_stored_sweeps_are_current_for_the_books_grids(folder, points, reading):
+    """``make sweeps`` wrote them for this package, the grids and the parameters the book asks for (Chapter 11)."""
+    base = default_parameters() if reading is None else reading_spec(reading).parameters(default_parameters())
+    for p in sweeps.PARAMS:
+        inputs = sweeps.study_inputs(p, sweeps.grid(p, points), base)
+        assert artefacts.current(STORED / folder / f"sweep-{p}.json", artefacts.records(inputs)) is not None, f"figures/{folder}/sweep-{p}.json is stale: run `make sweeps`"
+
+
+def test_a_stored_sweep_is_what_this_process_computes():
+    """Recomputed in this process, sequentially, the stored sweep (computed on loky's workers) number for number."""
+    param, base = "rho", default_parameters()
+    stored, loaded = sweeps.load_or_sweep(STORED / "sweeps" / f"sweep-{param}.json", param, sweeps.grid(param, sweeps.STORED_POINTS), base)
+    assert loaded
+    fresh = sweeps.sweep(param, sweeps.grid(param, sweeps.STORED_POINTS), base=base, backend="sequential")
+    assert json.loads(json.dumps(fresh)) == {k: v for k, v in stored.items() if k not in (artefacts.DIGEST_KEY, artefacts.PARAMETERS_KEY)}

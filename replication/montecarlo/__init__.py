@@ -62,7 +62,7 @@ __getattr__, __dir__, __all__ = exports(
     __name__,
     {
         "..progress": ("ProgressBar",),
-        ".defaults": ("DEFAULT_HORIZON", "DEFAULT_STEP"),
+        ".defaults": ("DEFAULT_PATHS", "DEFAULT_SEED", "DEFAULT_HORIZON", "DEFAULT_STEP", "READING_PATHS", "READING_HORIZON"),
         ".deployment": (
             "QUANTILES",
             "random_deployment",
@@ -95,6 +95,8 @@ __getattr__, __dir__, __all__ = exports(
             "SIGNAL_PATHS_DIVISOR",
             "VALIDATION_HORIZON",
             "montecarlo",
+            "study_inputs",
+            "load_or_study",
             "estimated_bytes",
             "estimated_seconds",
         ),

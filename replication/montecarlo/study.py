@@ -11,18 +11,31 @@ from collections.abc import Callable
 
 import numpy as np
 
+from .. import artefacts
 from ..augmentation import augmented_plants
 from ..errors import ConfigError
 from ..parameters import MODES, Parameters
 from ..simulation import exogenous_input
-from .defaults import DEFAULT_HORIZON, DEFAULT_STEP
+from .defaults import DEFAULT_HORIZON, DEFAULT_PATHS, DEFAULT_SEED, DEFAULT_STEP
 from .deployment import random_deployment
 from .inputs import check_count, check_gains, check_positive, grid_steps
 from .moments import validate_moments
 from .paths import simulate_paths
 from .worstcase import bound_level, deterministic_signals, energy_gain, ratio_estimate
 
-__all__ = ["DEFAULT_HORIZON", "DEFAULT_STEP", "PATH_FLOATS", "SECONDS_PER_PATH_STEP", "VALIDATION_HORIZON", "SIGNAL_PATHS_DIVISOR", "montecarlo", "estimated_bytes", "estimated_seconds"]
+__all__ = [
+    "DEFAULT_HORIZON",
+    "DEFAULT_STEP",
+    "PATH_FLOATS",
+    "SECONDS_PER_PATH_STEP",
+    "VALIDATION_HORIZON",
+    "SIGNAL_PATHS_DIVISOR",
+    "montecarlo",
+    "study_inputs",
+    "load_or_study",
+    "estimated_bytes",
+    "estimated_seconds",
+]
 
 
 PATH_FLOATS = 32
@@ -46,8 +59,8 @@ def _generator_for(seed_seq: np.random.SeedSequence) -> np.random.Generator:
 
 def montecarlo(
     params: Parameters | None = None,
-    paths: int = 10000,
-    seed: int = 0,
+    paths: int = DEFAULT_PATHS,
+    seed: int = DEFAULT_SEED,
     horizon: float = DEFAULT_HORIZON,
     step: float = DEFAULT_STEP,
     progress: Callable[[str, float], None] | None = None,
@@ -191,3 +204,42 @@ def estimated_bytes(paths: int, horizon: float, step: float, Q) -> float:
 def estimated_seconds(paths: int, horizon: float, step: float) -> float:
     """Computing time of :func:`montecarlo`, s: ``paths (horizon / step) SECONDS_PER_PATH_STEP``."""
     return paths * (horizon / step) * SECONDS_PER_PATH_STEP
+
+
+def study_inputs(params: Parameters, paths: int, seed: int, horizon: float = DEFAULT_HORIZON, step: float = DEFAULT_STEP) -> dict:
+    """What a stored study records of its inputs: ``paths``, ``seed``, ``horizon_s``, ``step_s`` and the parameters' digest.
+
+    A stored ``montecarlo.json`` is the study of these inputs when it records each of them
+    (:func:`replication.artefacts.records`) and this package's source digest: the test of
+    ``replicate montecarlo --if-stale`` and of the book.
+
+    Example
+    -------
+    >>> from replication.parameters import default_parameters
+    >>> sorted(study_inputs(default_parameters(), 40, 1, 10.0, 0.02))
+    ['horizon_s', 'parameters_digest', 'paths', 'seed', 'step_s']
+    """
+    return {"paths": paths, "seed": seed, "horizon_s": horizon, "step_s": step, artefacts.PARAMETERS_KEY: artefacts.parameters_digest(params)}
+
+
+def load_or_study(path, params: Parameters, paths: int, seed: int, horizon: float = DEFAULT_HORIZON, step: float = DEFAULT_STEP) -> tuple[dict, bool]:
+    """``(study, loaded)``: the stored study at ``path`` if it is current for these inputs, else :func:`montecarlo` now.
+
+    Parameters
+    ----------
+    path : str or Path
+        A ``montecarlo.json`` written by ``replicate montecarlo``.
+    params, paths, seed, horizon, step
+        As for :func:`montecarlo` (horizon and step in s).
+
+    Returns
+    -------
+    (dict, bool)
+        The study, with the inputs it records (:func:`study_inputs`), and whether it was read from ``path``.
+    """
+    inputs = study_inputs(params, paths, seed, horizon, step)
+
+    def compute():
+        return {**montecarlo(params, paths=paths, seed=seed, horizon=horizon, step=step), artefacts.PARAMETERS_KEY: inputs[artefacts.PARAMETERS_KEY]}
+
+    return artefacts.load_or_compute(path, compute, artefacts.records(inputs))

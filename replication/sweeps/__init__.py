@@ -120,7 +120,7 @@ from ..lazy import exports
 __getattr__, __dir__, __all__ = exports(
     __name__,
     {
-        ".choices": ("PARAMS", "RANGES", "BACKENDS"),
+        ".choices": ("PARAMS", "RANGES", "BACKENDS", "STORED_POINTS", "STORED_READING_POINTS"),
         ".limits": ("limits",),
         ".lmi": (
             "FIRST_LADDER",
@@ -145,6 +145,8 @@ __getattr__, __dir__, __all__ = exports(
             "LAST_STATS",
             "SECONDS_PER_POINT",
             "sweep",
+            "study_inputs",
+            "load_or_sweep",
             "estimated_seconds",
         ),
     },

@@ -15,13 +15,14 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
+from .. import artefacts
 from ..errors import ConfigError
 from ..parameters import Parameters, default_parameters
 from .choices import BACKENDS
 from .limits import limits
 from .points import COMPILED, check_param, evaluate_chunk, static_designs, variant
 
-__all__ = ["BACKENDS", "ROUTES", "CHUNKS_PER_JOB", "LAST_STATS", "SECONDS_PER_POINT", "sweep", "estimated_seconds"]
+__all__ = ["BACKENDS", "ROUTES", "CHUNKS_PER_JOB", "LAST_STATS", "SECONDS_PER_POINT", "sweep", "study_inputs", "load_or_sweep", "estimated_seconds"]
 
 
 ROUTES = (COMPILED.name,)
@@ -194,6 +195,46 @@ def sweep(
     }
     result["limits"] = limits(result, base)
     return result
+
+
+def study_inputs(param: str, values: Sequence[float], base: Parameters) -> dict:
+    """What a stored sweep records of its inputs: ``param``, the sorted ``values`` and the parameters' digest.
+
+    A stored ``sweep-<param>.json`` is the sweep of these inputs when it records each of them
+    (:func:`replication.artefacts.records`) and this package's source digest: the test of
+    ``replicate sweep --if-stale`` and of the book.
+
+    Example
+    -------
+    >>> sorted(study_inputs("q12", [1.0, 0.1], default_parameters()))
+    ['param', 'parameters_digest', 'values']
+    """
+    return {"param": param, "values": sorted(float(v) for v in values), artefacts.PARAMETERS_KEY: artefacts.parameters_digest(base)}
+
+
+def load_or_sweep(path, param: str, values: Sequence[float], base: Parameters, backend: str = "sequential") -> tuple[dict, bool]:
+    """``(result, loaded)``: the stored sweep at ``path`` if it is current for these inputs, else :func:`sweep` now.
+
+    Parameters
+    ----------
+    path : str or Path
+        A ``sweep-<param>.json`` written by ``replicate sweep``.
+    param, values, base
+        As for :func:`sweep`.
+    backend : str
+        Of the sweep computed when the stored one is not current (the result is the same on every backend).
+
+    Returns
+    -------
+    (dict, bool)
+        The sweep, with the inputs it records (:func:`study_inputs`), and whether it was read from ``path``.
+    """
+    inputs = study_inputs(param, values, base)
+
+    def compute():
+        return {**sweep(param, values, base=base, backend=backend), artefacts.PARAMETERS_KEY: inputs[artefacts.PARAMETERS_KEY]}
+
+    return artefacts.load_or_compute(path, compute, artefacts.records(inputs))
 
 
 def estimated_seconds(points: int, jobs: int) -> float:
