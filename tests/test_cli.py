@@ -7,7 +7,7 @@ import subprocess
 import sys
 
 import pytest
-from cli_helpers import ROOT, console_script, forge_second_column, in_process, one_line, unwritable_dir
+from cli_helpers import console_script, forge_second_column, in_process, one_line, unwritable_dir
 
 OUTPUTS = {"results.json", "ledger.csv", "ledger.md", "timings.json"} | {f"fig1{c}.{e}" for c in "abc" for e in ("png", "svg")}
 
@@ -17,16 +17,17 @@ def run(*args, cwd=None):
 
 
 @pytest.fixture(scope="module")
-def fresh_run(tmp_path_factory):
-    a = tmp_path_factory.mktemp("a")
-    ra = run("run", "--out", str(a))
+def two_runs(tmp_path_factory):
+    a, b = tmp_path_factory.mktemp("a"), tmp_path_factory.mktemp("b")
+    ra, rb = run("run", "--out", str(a)), run("run", "--out", str(b))
     assert ra.returncode == 0, ra.stderr
-    return a, ra
+    assert rb.returncode == 0, rb.stderr
+    return a, b, ra
 
 
 @pytest.mark.slow
-def test_run_writes_every_output_and_reports_stages(fresh_run):
-    a, ra = fresh_run
+def test_run_writes_every_output_and_reports_stages(two_runs):
+    a, _, ra = two_runs
     assert {p.name for p in a.iterdir()} == OUTPUTS
     assert ra.stdout.count(" s\n") >= 8
     results = json.loads((a / "results.json").read_text())
@@ -39,24 +40,24 @@ def test_run_writes_every_output_and_reports_stages(fresh_run):
 
 
 @pytest.mark.slow
-def test_a_run_reproduces_the_committed_outputs_byte_for_byte(fresh_run):
-    """Same inputs, same outputs: this run against the committed ``figures/`` of ``make results``, in another process
-    at another time (which is also what keeps the committed files current)."""
-    a, _ = fresh_run
+def test_two_runs_are_byte_identical(two_runs):
+    """Same inputs, same outputs, on one machine. (Not across machines: OpenBLAS chooses its kernels by CPU, and
+    with another kernel the max-trace RC gain moves by up to 0.4 %; README, "Numerics in one paragraph".)"""
+    a, b, _ = two_runs
     for name in sorted(OUTPUTS - {"timings.json"}):
-        assert (a / name).read_bytes() == (ROOT / "figures" / name).read_bytes(), f"{name} differs from figures/{name}: run `make results`"
+        assert (a / name).read_bytes() == (b / name).read_bytes(), name
 
 
 @pytest.mark.slow
-def test_check_passes_on_a_fresh_run(fresh_run):
-    a, _ = fresh_run
+def test_check_passes_on_a_fresh_run(two_runs):
+    a, _, _ = two_runs
     r = run("check", "--results", str(a / "results.json"))
     assert r.returncode == 0, r.stdout + r.stderr
 
 
 @pytest.mark.slow
-def test_check_fails_on_a_tampered_result(fresh_run, tmp_path):
-    a, _ = fresh_run
+def test_check_fails_on_a_tampered_result(two_runs, tmp_path):
+    a, _, _ = two_runs
     results = json.loads((a / "results.json").read_text())
     row = next(r for r in results["ledger"] if r["id"] == "gamma_opt.SDH.open")
     row["reproduced"] *= 1.001
@@ -228,9 +229,9 @@ def test_a_numerical_failure_is_one_line_naming_the_stage_and_the_parameter(tmp_
 
 
 @pytest.mark.slow
-def test_check_recompute_finds_what_only_a_rerun_can(fresh_run, tmp_path):
+def test_check_recompute_finds_what_only_a_rerun_can(two_runs, tmp_path):
     """The honest numbers of a fresh run all agree with a rerun; a forgery consistent through the file does not."""
-    a, _ = fresh_run
+    a, _, _ = two_runs
     results = json.loads((a / "results.json").read_text())
     forge_second_column(results)
     path = tmp_path / "results.json"

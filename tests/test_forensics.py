@@ -14,6 +14,7 @@ import pytest
 from replication import artefacts, forensics, published
 from replication.augmentation import augmented_plants
 from replication.parameters import READING_CHOICES, Parameters, Reading
+from replication.pipeline import jsonable
 
 ROOT = Path(__file__).resolve().parent.parent
 STUDY = json.loads((ROOT / "figures" / "forensics.json").read_text())
@@ -51,8 +52,14 @@ def test_bad_reading_is_one_clear_error():
         forensics.reading_spec("nope")
 
 
-def test_the_note_reading_reproduces_the_printed_numbers():
-    result = forensics.evaluate_reading(forensics.reading_spec(forensics.NOTE_READING))
+@pytest.fixture(scope="module")
+def note_reading():
+    """The Note's reading evaluated in this process (:func:`replication.forensics.evaluate_reading`)."""
+    return forensics.evaluate_reading(forensics.reading_spec(forensics.NOTE_READING))
+
+
+def test_the_note_reading_reproduces_the_printed_numbers(note_reading):
+    result = note_reading
     assert result["max_rel_error"] <= published.GAMMA_TOL
     assert set(result["errors"]) == set(forensics.TARGET_IDS)
     committed = next(r for r in STUDY["readings"] if r["id"] == forensics.NOTE_READING)
@@ -102,22 +109,20 @@ def test_errata_carry_computed_evidence():
 
 
 @pytest.mark.slow
-def test_forensics_cli_writes_a_sorted_deterministic_file(tmp_path):
-    """One process, one reading after the other (``--workers 1``), gives the committed study's numbers exactly:
-    ``make forensics`` computed those on two worker processes, so the two routes agree number for number."""
-    args = [sys.executable, "-m", "replication", "forensics", "--only", "as_printed,ca_q_Zq", "--workers", "1", "--out"]
+def test_forensics_cli_writes_a_sorted_deterministic_file(tmp_path, note_reading):
+    """The command line spreads the readings over two worker processes; the Note's reading it writes is, number for
+    number, the one this process evaluates alone."""
+    args = [sys.executable, "-m", "replication", "forensics", "--only", "as_printed,ca_q_Zq", "--workers", "2", "--out"]
     a = subprocess.run([*args, str(tmp_path / "a")], capture_output=True, text=True)
     assert a.returncode == 0, a.stderr
     text = (tmp_path / "a" / "forensics.json").read_text()
     study = json.loads(text)
     assert text == json.dumps(study, indent=1, sort_keys=True) + "\n"
     assert [r["id"] for r in study["readings"]] == ["as_printed", "ca_q_Zq"]
-    committed = {r["id"]: r for r in STUDY["readings"]}
     for r in study["readings"]:
         assert set(r) >= {"id", "description", "changes", "results", "max_rel_error"}
         assert set(r["results"]) >= {"designs", "deterministic_hinf", "stochastic_level", "published_gains"}
-        assert r == committed[r["id"]], r["id"]
-    assert study["fit"] == STUDY["fit"]
+    assert study["readings"][1] == json.loads(json.dumps(jsonable(note_reading)))
     assert study["conclusion"]["reproducing"] == ["ca_q_Zq"]
     bad = subprocess.run([*args[:5], "nope", "--out", str(tmp_path / "c")], capture_output=True, text=True)
     assert bad.returncode == 2 and "no registered reading 'nope'" in bad.stderr and not (tmp_path / "c").exists()

@@ -244,9 +244,15 @@ def test_stored_sweeps_are_current_for_the_books_grids(folder, points, reading):
 
 
 def test_a_stored_sweep_is_what_this_process_computes():
-    """Recomputed in this process, sequentially, the stored sweep (computed on loky's workers) number for number."""
+    """Recomputed here, the stored sweep's certified levels within 1e-6 (the stored one may come from another machine,
+    whose BLAS kernels move the last digits), with the same points, certificates and limits."""
     param, base = "rho", default_parameters()
     stored, loaded = sweeps.load_or_sweep(STORED / "sweeps" / f"sweep-{param}.json", param, sweeps.grid(param, sweeps.STORED_POINTS), base)
     assert loaded
     fresh = sweeps.sweep(param, sweeps.grid(param, sweeps.STORED_POINTS), base=base, backend="sequential")
-    assert json.loads(json.dumps(fresh)) == {k: v for k, v in stored.items() if k not in (artefacts.DIGEST_KEY, artefacts.PARAMETERS_KEY)}
+    assert [p["value"] for p in fresh["points"]] == [p["value"] for p in stored["points"]]
+    for new, old in zip(fresh["points"], stored["points"]):
+        assert (new["certified"], new["checks"]) == (old["certified"], old["checks"])
+        for design in sweeps.DESIGNS:
+            assert new[design] == pytest.approx(old[design], rel=1e-6), (new["value"], design)
+    assert {k: v.get("holds") for k, v in fresh["limits"].items()} == {k: v.get("holds") for k, v in stored["limits"].items()}
