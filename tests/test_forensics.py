@@ -64,7 +64,7 @@ def test_the_note_reading_reproduces_the_printed_numbers(note_reading):
     assert set(result["errors"]) == set(forensics.TARGET_IDS)
     committed = next(r for r in STUDY["readings"] if r["id"] == forensics.NOTE_READING)
     for pid, err in result["errors"].items():  # deterministic, and the committed study is this one
-        assert err == pytest.approx(committed["errors"][pid], rel=1e-4, abs=1e-7)
+        assert err == pytest.approx(committed["errors"][pid], rel=1e-4, abs=1e-5)  # abs: other BLAS kernels move RC by 3e-5 (README)
 
 
 def test_as_printed_does_not():

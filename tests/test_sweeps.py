@@ -244,15 +244,17 @@ def test_stored_sweeps_are_current_for_the_books_grids(folder, points, reading):
 
 
 def test_a_stored_sweep_is_what_this_process_computes():
-    """Recomputed here, the stored sweep's certified levels within 1e-6 (the stored one may come from another machine,
-    whose BLAS kernels move the last digits), with the same points, certificates and limits."""
+    """Recomputed here, the stored sweep's certified levels within their declared accuracy (the stored one may come
+    from another machine, whose BLAS kernels move the last digits), with the same points, checks and limits."""
     param, base = "rho", default_parameters()
     stored, loaded = sweeps.load_or_sweep(STORED / "sweeps" / f"sweep-{param}.json", param, sweeps.grid(param, sweeps.STORED_POINTS), base)
     assert loaded
     fresh = sweeps.sweep(param, sweeps.grid(param, sweeps.STORED_POINTS), base=base, backend="sequential")
     assert [p["value"] for p in fresh["points"]] == [p["value"] for p in stored["points"]]
     for new, old in zip(fresh["points"], stored["points"]):
-        assert (new["certified"], new["checks"]) == (old["certified"], old["checks"])
+        assert new["certified"] == old["certified"]
+        passed = [{d: {k: c.get("passed") for k, c in checks.items() if isinstance(c, dict)} for d, checks in p["checks"].items()} for p in (new, old)]
+        assert passed[0] == passed[1], new["value"]
         for design in sweeps.DESIGNS:
-            assert new[design] == pytest.approx(old[design], rel=1e-6), (new["value"], design)
+            assert new[design] == pytest.approx(old[design], rel=sweeps.GAMMA_RTOL), (new["value"], design)
     assert {k: v.get("holds") for k, v in fresh["limits"].items()} == {k: v.get("holds") for k, v in stored["limits"].items()}
