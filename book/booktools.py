@@ -384,12 +384,3 @@ def sweep_table(result: dict, advantage, label: str) -> Markdown:
         ],
         "rrrrrrrc",
     )
-
-
-def flatten(node, prefix: str = ""):
-    """``(path, value)`` for every leaf of nested dicts, keys sorted, the path joined by ``" / "``."""
-    if isinstance(node, dict):
-        for k in sorted(node):
-            yield from flatten(node[k], f"{prefix}{k} / ")
-    else:
-        yield prefix.rstrip(" /"), node

@@ -3,8 +3,8 @@
 Fig. 1a: transition probabilities ``P_11`` (solid) and ``P_12`` (dash-dotted).
 Figs. 1b and 1c: angle of attack and elevon angle, 4.5-7 s, RC dashed, MJC
 dotted, SDH dash-dotted (the Note's line styles). Beyond the Note: the Monte
-Carlo energy gains (:func:`montecarlo_figure`) and a certified sweep
-(:func:`sweep_figure`).
+Carlo energy gains (:func:`montecarlo_figure`), the random-deployment scenario
+(:func:`scenario_figure`) and a certified sweep (:func:`sweep_figure`).
 
 The package's matplotlib settings (:data:`MATPLOTLIB_RC`) are applied as a
 context (:func:`matplotlib.rc_context`) by each figure function and by
@@ -28,7 +28,7 @@ from .markov import transition_probabilities
 from .parameters import Parameters
 from .simulation import simulate
 
-__all__ = ["STYLES", "MATPLOTLIB_RC", "fig1a", "fig1b_1c", "montecarlo_figure", "sweep_figure", "save"]
+__all__ = ["STYLES", "MATPLOTLIB_RC", "SCENARIO_METRICS", "fig1a", "fig1b_1c", "montecarlo_figure", "scenario_figure", "sweep_figure", "save"]
 
 STYLES = {"RC": "--", "MJC": ":", "SDH": "-."}
 """Line styles of Figs. 1b and 1c, as in the Note."""
@@ -109,6 +109,56 @@ def montecarlo_figure(result: dict):
     ax.legend(fontsize=8, loc="lower right")
     ax.grid(True, axis="y", alpha=0.3)
     fig.tight_layout()
+    return fig
+
+
+SCENARIO_METRICS = {
+    "alpha_peak_excursion_deg": "peak excursion of alpha [deg]",
+    "elevon_peak_deg": "peak elevon [deg]",
+    "elevon_peak_deviation_deg": "peak elevon deviation from trim [deg]",
+    "elevon_energy": "elevon energy [rad^2 s]",
+    "elevon_deviation_energy": "energy of the deviation from trim [rad^2 s]",
+    "elevon_trim_deg": "elevon trim [deg]",
+}
+"""The measures of :func:`replication.simulation.metrics` the scenario reports, with their labels and units."""
+
+
+@_styled
+def scenario_figure(scenario: dict, title: str = ""):
+    """The random-deployment scenario: each measure against the deployment duration, per design.
+
+    The median over paths (the Note's line styles), the band from the 5 % to the 95 % quantile,
+    and the Note's fixed deployment instant (5 s) as dots.
+
+    Parameters
+    ----------
+    scenario : dict
+        ``scenario`` of :func:`replication.montecarlo.montecarlo` (or of ``montecarlo.json``), or
+        its ``initial_vw_U0_alpha0_rad``: ``designs.<name>.<duration s>.<measure>.{q05, q50, q95, t_deploy_5s}``.
+    title : str
+        Above the panels.
+    """
+    designs = [n for n in ("RC", "SDH", "MJC") if n in scenario["designs"]]
+    fig, axes = plt.subplots(2, 3, figsize=(9.6, 5.6), sharex=True)
+    for ax, (key, label) in zip(axes.ravel(), SCENARIO_METRICS.items()):
+        for k, name in enumerate(designs):
+            per = scenario["designs"][name]
+            durations = sorted(per, key=float)
+            x = [float(d) for d in durations]
+            q = {s: [per[d][key][s] for d in durations] for s in ("q05", "q50", "q95", "t_deploy_5s")}
+            color = f"C{k}"
+            ax.fill_between(x, q["q05"], q["q95"], color=color, alpha=0.18, lw=0)
+            ax.plot(x, q["q50"], STYLES[name], color=color, lw=1.4, label=f"{name} median (5-95 % band)")
+            ax.plot(x, q["t_deploy_5s"], ".", color=color, ms=5, label=f"{name} at t = 5 s")
+        ax.set_title(label, fontsize=9)
+        ax.grid(True, alpha=0.3)
+    for ax in axes[1]:
+        ax.set_xlabel("deployment duration T [s]")
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=3, fontsize=8, frameon=False)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    fig.tight_layout(rect=(0, 0.1, 1, 1))
     return fig
 
 

@@ -542,3 +542,21 @@ def energy_gain_summary(study: dict) -> dict:
     ratios = {n: g["ratio"] for n, g in gains.items()}
     best = max(ratios, key=ratios.get)
     return {"all_below": all(g["below"] for g in gains.values()), "best_design": best, "best_ratio": ratios[best], "worst_ratio": min(ratios.values())}
+
+
+def scenario_spread(scenario: dict, measure: str = "alpha_peak_excursion_deg") -> float:
+    """How much the random deployment instant moves a measure: the widest 5-95 % band over designs and durations.
+
+    Parameters
+    ----------
+    scenario : dict
+        ``scenario`` of the Monte Carlo study (or its ``initial_vw_U0_alpha0_rad``).
+    measure : str
+        One of :data:`replication.figures.SCENARIO_METRICS` (its unit).
+
+    Returns
+    -------
+    float
+        ``max(q95 - q05)`` of ``measure``, in its unit.
+    """
+    return max(m[measure]["q95"] - m[measure]["q05"] for per in scenario["designs"].values() for m in per.values())

@@ -55,6 +55,7 @@ PAGES = {
     "01_plant": 1,  # matplotlib figure
     "04_designs": 0,
     "08_ledger": 0,
+    "12_montecarlo": 2,  # the random-deployment scenario, as printed and with V_w0 = U_0 alpha_0 pi/180
     "13_performance": 4,  # a figure per benchmark table present (engine, Monte Carlo, sweeps, stages; corpus when measured)
 }
 
