@@ -50,7 +50,7 @@ from pathlib import Path
 from . import artefacts, interrupt
 from .errors import EXIT_BAD_INPUT, EXIT_CHECK_FAILED, ConfigError, failure_context, print_error, report
 
-__all__ = ["main", "CommandLineParser", "OUTPUTS", "RESULTS_MAX_BYTES", "add_montecarlo_parser", "montecarlo_main", "add_sweep_parser", "sweep_main"]
+__all__ = ["main", "CommandLineParser", "OUTPUTS", "write_outputs", "RESULTS_MAX_BYTES", "add_montecarlo_parser", "montecarlo_main", "add_sweep_parser", "sweep_main"]
 
 OUTPUTS = ("results.json", "ledger.csv", "ledger.md", "timings.json") + tuple(f"fig1{c}.{e}" for c in "abc" for e in ("png", "svg"))
 """The files ``run`` writes, replaced as one set."""
@@ -138,6 +138,25 @@ def _compute_results(params, command: str, echo: bool = True) -> tuple[dict, dic
         return replicate(params, progress=_Progress(context, command, echo), stage=lambda name: context.update(stage=f"{command}, {name}"))
 
 
+def write_outputs(folder: Path, params, results: dict) -> None:
+    """Write what ``run`` writes of ``results`` into ``folder``, all of :data:`OUTPUTS` but ``timings.json``.
+
+    ``results.json``, ``ledger.csv``, ``ledger.md`` and Figs. 1a-1c (``.png``, ``.svg``), each
+    a pure function of ``params`` and ``results`` (:func:`replication.pipeline.replicate`).
+    """
+    from . import figures, ledger
+
+    rows = results["ledger"]
+    (folder / "results.json").write_text(_dump(results))
+    (folder / "ledger.csv").write_text(ledger.to_csv(rows))
+    (folder / "ledger.md").write_text(ledger.to_markdown(rows))
+    gains = {name: d["K"] for name, d in results["designs"].items()}
+    figures.save(figures.fig1a(params), folder / "fig1a")
+    f1b, f1c = figures.fig1b_1c(params, gains)
+    figures.save(f1b, folder / "fig1b")
+    figures.save(f1c, folder / "fig1c")
+
+
 def _run(args) -> int:
     start = time.perf_counter()
     from .files import check_out_dir, output_set
@@ -147,20 +166,13 @@ def _run(args) -> int:
     import matplotlib
 
     matplotlib.use("Agg")  # files only; the figures module leaves the backend to its caller (notebooks)
-    from . import figures, ledger
+    from . import ledger
 
     results, timings = _compute_results(params, "run")
     rows = results["ledger"]
     with failure_context("run, writing the outputs and figures", _advice(params)), output_set(out, OUTPUTS) as tmp:
         t0 = time.perf_counter()
-        (tmp / "results.json").write_text(_dump(results))
-        (tmp / "ledger.csv").write_text(ledger.to_csv(rows))
-        (tmp / "ledger.md").write_text(ledger.to_markdown(rows))
-        gains = {name: d["K"] for name, d in results["designs"].items()}
-        figures.save(figures.fig1a(params), tmp / "fig1a")
-        f1b, f1c = figures.fig1b_1c(params, gains)
-        figures.save(f1b, tmp / "fig1b")
-        figures.save(f1c, tmp / "fig1c")
+        write_outputs(tmp, params, results)
         timings["write outputs and figures"] = time.perf_counter() - t0
         print(f"[{len(timings):2d}] {'write outputs and figures':<34s} {timings['write outputs and figures']:6.2f} s", flush=True)
         timings["total (including imports)"] = time.perf_counter() - start

@@ -17,17 +17,35 @@ def run(*args, cwd=None):
 
 
 @pytest.fixture(scope="module")
-def two_runs(tmp_path_factory):
-    a, b = tmp_path_factory.mktemp("a"), tmp_path_factory.mktemp("b")
-    ra, rb = run("run", "--out", str(a)), run("run", "--out", str(b))
+def fresh_run(tmp_path_factory):
+    a = tmp_path_factory.mktemp("a")
+    ra = run("run", "--out", str(a))
     assert ra.returncode == 0, ra.stderr
-    assert rb.returncode == 0, rb.stderr
-    return a, b, ra
+    return a, ra
+
+
+@pytest.fixture(scope="module")
+def recompute_of_a_forgery(fresh_run, tmp_path_factory):
+    """``check --recompute`` (in this process) of the fresh run's file with a forged second column: its exit status
+    and stderr, the forged file, and the results the recomputation produced (recorded on the way, not replaced)."""
+    from replication import cli
+
+    a, _ = fresh_run
+    results = json.loads((a / "results.json").read_text())
+    forge_second_column(results)
+    path = tmp_path_factory.mktemp("forged") / "results.json"
+    path.write_text(json.dumps(results))
+    recorded, compute = [], cli._compute_results
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(cli, "_compute_results", lambda *args, **kwargs: recorded.append(compute(*args, **kwargs)) or recorded[-1])
+        status, _, err = in_process("check", "--recompute", "--results", path)
+    assert len(recorded) == 1
+    return status, err, results, recorded[0][0]
 
 
 @pytest.mark.slow
-def test_run_writes_every_output_and_reports_stages(two_runs):
-    a, _, ra = two_runs
+def test_run_writes_every_output_and_reports_stages(fresh_run):
+    a, ra = fresh_run
     assert {p.name for p in a.iterdir()} == OUTPUTS
     assert ra.stdout.count(" s\n") >= 8
     results = json.loads((a / "results.json").read_text())
@@ -40,24 +58,28 @@ def test_run_writes_every_output_and_reports_stages(two_runs):
 
 
 @pytest.mark.slow
-def test_two_runs_are_byte_identical(two_runs):
-    """Same inputs, same outputs, on one machine. (Not across machines: OpenBLAS chooses its kernels by CPU, and
-    with another kernel the max-trace RC gain moves by up to 0.4 %; README, "Numerics in one paragraph".)"""
-    a, b, _ = two_runs
+def test_a_rerun_writes_the_same_bytes(fresh_run, recompute_of_a_forgery, params, tmp_path):
+    """Same inputs, same outputs, on one machine: ``check --recompute``'s computation (this process), written as ``run``
+    writes, is the subprocess run byte for byte. (Not across machines: OpenBLAS chooses its kernels by CPU, and with
+    another kernel the max-trace RC gain moves by up to 0.4 %; README, "Numerics in one paragraph".)"""
+    from replication import cli
+
+    a, _ = fresh_run
+    cli.write_outputs(tmp_path, params, recompute_of_a_forgery[3])
     for name in sorted(OUTPUTS - {"timings.json"}):
-        assert (a / name).read_bytes() == (b / name).read_bytes(), name
+        assert (tmp_path / name).read_bytes() == (a / name).read_bytes(), name
 
 
 @pytest.mark.slow
-def test_check_passes_on_a_fresh_run(two_runs):
-    a, _, _ = two_runs
+def test_check_passes_on_a_fresh_run(fresh_run):
+    a, _ = fresh_run
     r = run("check", "--results", str(a / "results.json"))
     assert r.returncode == 0, r.stdout + r.stderr
 
 
 @pytest.mark.slow
-def test_check_fails_on_a_tampered_result(two_runs, tmp_path):
-    a, _, _ = two_runs
+def test_check_fails_on_a_tampered_result(fresh_run, tmp_path):
+    a, _ = fresh_run
     results = json.loads((a / "results.json").read_text())
     row = next(r for r in results["ledger"] if r["id"] == "gamma_opt.SDH.open")
     row["reproduced"] *= 1.001
@@ -229,14 +251,9 @@ def test_a_numerical_failure_is_one_line_naming_the_stage_and_the_parameter(tmp_
 
 
 @pytest.mark.slow
-def test_check_recompute_finds_what_only_a_rerun_can(two_runs, tmp_path):
+def test_check_recompute_finds_what_only_a_rerun_can(recompute_of_a_forgery):
     """The honest numbers of a fresh run all agree with a rerun; a forgery consistent through the file does not."""
-    a, _, _ = two_runs
-    results = json.loads((a / "results.json").read_text())
-    forge_second_column(results)
-    path = tmp_path / "results.json"
-    path.write_text(json.dumps(results))
-    status, out, err = in_process("check", "--recompute", "--results", path)
+    status, err, results, _ = recompute_of_a_forgery
     assert status == 1 and "Traceback" not in err
     differing = sorted(line.split("recomputed: ")[1].split(": ")[0] for line in err.splitlines() if "recomputed: " in line)
     row = next(k for k, r in enumerate(results["ledger"]) if r["id"] == "gamma_opt.RC")
