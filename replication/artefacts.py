@@ -15,7 +15,7 @@ import json
 from collections.abc import Callable
 from pathlib import Path
 
-__all__ = ["DIGEST_KEY", "PARAMETERS_KEY", "source_digest", "parameters_digest", "current", "records", "load_or_compute"]
+__all__ = ["DIGEST_KEY", "PARAMETERS_KEY", "source_digest", "parameters_digest", "current", "records", "stamp", "load_or_compute", "load_or_compute_for"]
 
 DIGEST_KEY = "source_digest"
 """The key under which an artefact records the digest of the package that computed it."""
@@ -101,3 +101,17 @@ def load_or_compute(path, compute: Callable[[], dict], accept: Callable[[dict], 
         return found, True
     digest = source_digest()  # of the package that computes, taken before it computes
     return {**compute(), DIGEST_KEY: digest}, False
+
+
+def stamp(result: dict, inputs: dict, digest: str) -> dict:
+    """``result`` as a stored study records itself: the parameters' digest of ``inputs`` and the source ``digest``.
+
+    ``digest`` is :func:`source_digest` taken before the study was computed; ``inputs`` a
+    ``study_inputs`` dict (:func:`replication.montecarlo.study_inputs`, :func:`replication.sweeps.study_inputs`).
+    """
+    return {**result, PARAMETERS_KEY: inputs[PARAMETERS_KEY], DIGEST_KEY: digest}
+
+
+def load_or_compute_for(path, compute: Callable[[], dict], inputs: dict) -> tuple[dict, bool]:
+    """:func:`load_or_compute` of the study of ``inputs``: read if current for them (:func:`records`), else computed and stamped."""
+    return load_or_compute(path, lambda: {**compute(), PARAMETERS_KEY: inputs[PARAMETERS_KEY]}, records(inputs))

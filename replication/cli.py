@@ -285,7 +285,7 @@ def _montecarlo_study(args) -> int:
     digest = artefacts.source_digest()  # of the package that computes, taken before it computes
     with ProgressBar() as bar:
         result = montecarlo(params, paths=args.paths, seed=args.seed, horizon=horizon, step=step, progress=None if getattr(args, "quiet", False) else bar)
-    result = {**result, artefacts.PARAMETERS_KEY: inputs[artefacts.PARAMETERS_KEY], artefacts.DIGEST_KEY: digest}
+    result = artefacts.stamp(result, inputs, digest)
     import matplotlib
 
     matplotlib.use("Agg")
@@ -394,7 +394,7 @@ def sweep_main(args) -> int:
         digest = artefacts.source_digest()  # of the package that computes, taken before it computes
         with CountBar(f"sweep {param}") as bar:
             result = sweep(param, values, base=base, backend=args.backend, scheduler=args.scheduler, n_jobs=jobs, progress=bar)
-        result = {**result, artefacts.PARAMETERS_KEY: inputs[artefacts.PARAMETERS_KEY], artefacts.DIGEST_KEY: digest}
+        result = artefacts.stamp(result, inputs, digest)
         elapsed = time.perf_counter() - start
         out.mkdir(parents=True, exist_ok=True)
         write_json(stem.with_suffix(".json"), result)
@@ -414,10 +414,7 @@ def _montecarlo(args) -> int:
 
 
 def _sweep(args) -> int:
-    from .sweeps.choices import PARAMS
-
-    params = PARAMS if args.param == "all" else (args.param,) if args.param in PARAMS else ()
-    return _own_outputs(sweep_main, args, _study_parameters(args), tuple(n for p in params for n in _sweep_outputs(p)))
+    return _own_outputs(sweep_main, args, _study_parameters(args), tuple(n for p in _sweep_params(args.param) for n in _sweep_outputs(p)))
 
 
 def _load_results(path: Path) -> dict:

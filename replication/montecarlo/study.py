@@ -237,9 +237,4 @@ def load_or_study(path, params: Parameters, paths: int, seed: int, horizon: floa
     (dict, bool)
         The study, with the inputs it records (:func:`study_inputs`), and whether it was read from ``path``.
     """
-    inputs = study_inputs(params, paths, seed, horizon, step)
-
-    def compute():
-        return {**montecarlo(params, paths=paths, seed=seed, horizon=horizon, step=step), artefacts.PARAMETERS_KEY: inputs[artefacts.PARAMETERS_KEY]}
-
-    return artefacts.load_or_compute(path, compute, artefacts.records(inputs))
+    return artefacts.load_or_compute_for(path, lambda: montecarlo(params, paths=paths, seed=seed, horizon=horizon, step=step), study_inputs(params, paths, seed, horizon, step))

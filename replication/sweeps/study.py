@@ -229,12 +229,7 @@ def load_or_sweep(path, param: str, values: Sequence[float], base: Parameters, b
     (dict, bool)
         The sweep, with the inputs it records (:func:`study_inputs`), and whether it was read from ``path``.
     """
-    inputs = study_inputs(param, values, base)
-
-    def compute():
-        return {**sweep(param, values, base=base, backend=backend), artefacts.PARAMETERS_KEY: inputs[artefacts.PARAMETERS_KEY]}
-
-    return artefacts.load_or_compute(path, compute, artefacts.records(inputs))
+    return artefacts.load_or_compute_for(path, lambda: sweep(param, values, base=base, backend=backend), study_inputs(param, values, base))
 
 
 def estimated_seconds(points: int, jobs: int) -> float:
