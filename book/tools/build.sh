@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Build the Jupyter Book (HTML) into book/_build/html.
 #
-#   bash book/tools/build.sh            # incremental build (changed pages only)
+#   bash book/tools/build.sh            # incremental build (changed pages; every page if the package changed)
 #   bash book/tools/build.sh --clean    # remove book/_build first
 #
 # - Every notebook is executed (execute_notebooks: force); a cell that raises
@@ -47,9 +47,20 @@ export PYDEVD_DISABLE_FILE_VALIDATION=1
 # jupyter_book has no __main__; call its click entry point with the venv's python
 # so the kernel and the build use the same environment.
 mkdir -p book/_build
+# Sphinx re-reads (and myst-nb re-executes) only the pages whose source changed. A page's output
+# also depends on the package, so when the package's source digest (replication.artefacts) is not
+# the one of the last successful build, every page is rebuilt (--all).
+DIGEST_FILE=book/_build/.source_digest
+DIGEST=$("${PYTHON}" -c 'from replication.artefacts import source_digest; print(source_digest())' 2>/dev/null || echo unknown)
+ALL=()
+if [[ "$(cat "${DIGEST_FILE}" 2>/dev/null)" != "${DIGEST}" ]]; then
+    ALL=(--all)
+    echo "build.sh: the package changed since the last build: every page is rebuilt"
+fi
+rm -f "${DIGEST_FILE}"
 LOG=book/_build/build.log
 if ! "${PYTHON}" -c 'from jupyter_book.cli.main import main; main()' \
-        build book/ --builder html -W -n 2>&1 | tee "${LOG}"; then
+        build book/ --builder html -W -n "${ALL[@]}" 2>&1 | tee "${LOG}"; then
     # With raise_on_error: true, myst-nb aborts before it writes
     # reports/<page>.err.log, so keep the whole log (it holds the traceback).
     mkdir -p book/_build/html/reports
@@ -59,6 +70,7 @@ if ! "${PYTHON}" -c 'from jupyter_book.cli.main import main; main()' \
 fi
 
 "${PYTHON}" book/tools/check_offline.py book/_build/html
+echo "${DIGEST}" > "${DIGEST_FILE}"
 
 # index.html is a redirect to intro.html that sphinx-external-toc writes only
 # when it is missing; touch it so its mtime marks the last successful build
