@@ -55,7 +55,7 @@ def _interrupt(tmp_path, argv, sig, early: bool = False, after: str | None = Non
     p.send_signal(sig)
     sent = time.monotonic()
     _, err = p.communicate(timeout=300)
-    assert p.returncode == 128 + sig
+    assert p.returncode == 128 + sig, err  # on a failure, what the process printed says why
     assert err.splitlines()[-1] == f"error: interrupted by {signal.Signals(sig).name}; nothing written"
     if argv[0] != "sweep":  # sweep's progress bar shares stderr
         one_line(err)
