@@ -16,6 +16,8 @@ from hypothesis import strategies as st
 
 from replication.deterministic import hinf_norm
 from replication.mjls import ConfigError, InfeasibleError, JumpSystem, attenuation_level, optimal_level, synthesize
+from replication.mjls.analysis import _general_level
+from replication.mjls.synthesis import _mode_dependent_route
 from replication.numerics import certificates as cert
 from replication.numerics.exact import exact, positive_definite
 from replication.numerics.newton import coupled_lyapunov, newton
@@ -96,8 +98,11 @@ def test_identical_modes_give_the_one_mode_optimum(Q):
     mode = random_modes(11, m=2)[0]
     N = len(Q)
     one = optimal_level(JumpSystem(*mode, [[0.0]]), lmi6=False)
-    many = optimal_level(JumpSystem(*[[M] * N for M in mode], Q), lmi6=False)
-    assert many.gamma_lower <= one.gamma and one.gamma_lower <= many.gamma  # the two brackets overlap
+    system = JumpSystem(*[[M] * N for M in mode], Q)
+    many = optimal_level(system, lmi6=False)
+    assert (many.gamma_lower, many.gamma) == (one.gamma_lower, one.gamma)  # the engine reduces exactly (replication.mjls.reduction)
+    general, _, _ = _mode_dependent_route(system, 1e-4, False, False)  # the coupled LMIs themselves, not reduced
+    assert general.lower.level <= one.gamma and one.gamma_lower <= general.upper.level  # the two brackets overlap
 
 
 def test_one_gain_in_every_mode_gives_its_hinf_norm():
@@ -108,6 +113,8 @@ def test_one_gain_in_every_mode_gives_its_hinf_norm():
     jump = JumpSystem(*[[M] * 3 for M in mode], [[-2.0, 1.0, 1.0], [0.5, -0.5, 0.0], [0.0, 4.0, -4.0]])
     lev = attenuation_level(jump, K)
     assert lev.lower <= norm <= lev.value
+    general = _general_level(jump, jump.gains(K), 1e-4, False)  # the coupled bounded real lemma itself, not reduced
+    assert general.lower <= norm <= general.value
 
 
 @pytest.mark.slow

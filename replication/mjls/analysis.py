@@ -9,6 +9,7 @@ finite iff the closed loop is mean-square stable.
 
 from __future__ import annotations
 
+import warnings
 from typing import NamedTuple
 
 import numpy as np
@@ -17,7 +18,8 @@ from ..numerics import certificates as cert
 from ..numerics.deflation import FREQUENCY_PROOF, frequency_lower_proof, peak_frequencies, stable_unobservable_quotient
 from ..numerics.newton import NewtonResult, continuation, coupled_lyapunov, mean_square_abscissa, newton
 from ..numerics.stability import HURWITZ_PROOF, exact_generator, mean_square_stable
-from .bracket import RTOL, BracketError, bracket, level_up, nonnegative, relative_width
+from . import reduction
+from .bracket import RTOL, Bracket, BracketError, WideBracketWarning, bracket, deliver, level_up, nonnegative, relative_width
 from .provers import coordinates, lyapunov_frame, prove_lower, prove_lower_on_quotient, prove_upper_by_lmi, prove_upper_by_newton, walk
 from .scaling import balanced, unscaled_errors, unscaled_level
 from .system import JumpSystem
@@ -204,9 +206,40 @@ def attenuation_level(system: JumpSystem, gains, rtol: float = RTOL, strict: boo
     return unscaled_level(level, T)
 
 
+def _reduced_level(system: JumpSystem, K: list, rtol: float, strict: bool) -> Level | None:
+    """One gain on identical modes, or modes that never jump: the modes' own levels restated for the jump system (:mod:`.reduction`), else ``None``.
+
+    Not mean-square stable if a mode's closed loop is not (identical modes: the loop is time
+    invariant; ``Q = 0``: the loop stays in that mode), with that mode's exact proof.
+    """
+    found = reduction.parts(system, K)
+    if found is None:
+        return None
+    reason, indices = found
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", WideBracketWarning)  # the width is judged below
+        levels = [attenuation_level(reduction.mode_system(system, i), [K[i]], rtol, strict=False) for i in indices]
+    abscissa = max(lev.abscissa for lev in levels)
+    for i, lev in zip(indices, levels):
+        if not lev.mean_square_stable:
+            inf = float("inf")
+            return Level(inf, inf, False, None, None, abscissa, f"{reason}: mode {i + 1} alone: {lev.instability}")
+    upper, lower = reduction.lifted_level_proofs(reason, indices, system.N, [lev.upper_proof for lev in levels], [lev.lower_proof for lev in levels])
+    b = Bracket(upper, lower, 0)
+    if b.width > rtol:
+        deliver(b, f"bounded-real level of the gains ({reason}): the proven bracket [{lower.level:.8g}, {upper.level:.8g}] (width {b.width:.1e}) was not narrowed to {rtol:.0e}", strict, stacklevel=5)
+    return Level(upper.level, lower.level, True, upper, lower, abscissa)
+
+
 def _attenuation_level(system: JumpSystem, gains, rtol: float, strict: bool) -> Level:
     """:func:`attenuation_level` on a system as given (balanced already)."""
     K = system.gains(gains)
+    reduced = _reduced_level(system, K, rtol, strict)
+    return reduced if reduced is not None else _general_level(system, K, rtol, strict)
+
+
+def _general_level(system: JumpSystem, K: list, rtol: float, strict: bool) -> Level:
+    """:func:`attenuation_level` without the reductions of :mod:`.reduction` (the coupled LMIs themselves)."""
     closed = system.closed_loop(K)
     Q = system.Q
     abscissa = mean_square_abscissa([c.A for c in closed], Q)  # a guide: the exact test decides

@@ -24,7 +24,7 @@ from ..errors import SolverFailure
 from ..numerics.certificates import LowerProof, UpperProof
 from ..numerics.grid import level_digits, round_down, round_up
 
-__all__ = ["RTOL", "Bracket", "BracketError", "WideBracketWarning", "NONNEGATIVE", "nonnegative", "relative_width", "bracket", "level_up", "level_down", "on_grid"]
+__all__ = ["RTOL", "Bracket", "BracketError", "WideBracketWarning", "deliver", "NONNEGATIVE", "nonnegative", "relative_width", "bracket", "level_up", "level_down", "on_grid"]
 
 RTOL = 1e-4
 """Default relative width of a bracket: ``upper / lower - 1 <= RTOL``."""
@@ -138,6 +138,14 @@ class BracketError(SolverFailure):
         self.width = math.inf if bracket is None else bracket.width
 
 
+def deliver(best: Bracket, message: str, strict: bool, stacklevel: int = 3) -> Bracket:
+    """A bracket wider than asked for: raised as :class:`BracketError` (``strict``), else returned with a :class:`WideBracketWarning` saying ``message``."""
+    if strict:
+        raise BracketError(message, best)
+    warnings.warn(WideBracketWarning(f"{message}; the proven bracket is returned"), stacklevel=stacklevel)
+    return best
+
+
 def bracket(
     prove_upper: Callable[[float], UpperProof | None],
     prove_lower: Callable[[float], LowerProof | None],
@@ -209,10 +217,7 @@ def bracket(
             raise BracketError(f"{what}: no level up to 16 times the estimate {estimate:.6g} could be certified{said}", None, none)
 
     def give(best: Bracket, message: str) -> Bracket:
-        if strict:
-            raise BracketError(message, best)
-        warnings.warn(WideBracketWarning(f"{message}; the proven bracket is returned"), stacklevel=3)
-        return best
+        return deliver(best, message, strict, stacklevel=4)
 
     lower = None
     for d in _FIRST_LOWER:  # (lower is None here: between() is not used before the loop below)

@@ -45,7 +45,7 @@ from .bracket import WideBracketWarning
 from .synthesis import lmi6_estimate, synthesize
 from .system import JumpSystem
 
-__all__ = ["OUTCOMES", "random_system", "evaluate", "similarity", "similarity_system", "stiff_modes", "stiff_system", "special_problems", "feedthrough_problem"]
+__all__ = ["OUTCOMES", "RATE_QUANTUM", "generator", "random_system", "evaluate", "similarity", "similarity_system", "stiff_modes", "stiff_system", "special_problems", "feedthrough_problem"]
 
 OUTCOMES = ("solved", "bracketed", "infeasible", "failed", "wrong")
 """The outcomes of a problem (:func:`evaluate`), in the order they are counted."""
@@ -79,10 +79,28 @@ def random_system(seed: int) -> JumpSystem:
     if N == 1:
         Q = np.zeros((1, 1))
     else:
-        Q = rng.uniform(0.1, 5.0, size=(N, N)) * (rng.random((N, N)) < 0.7)
-        np.fill_diagonal(Q, 0.0)
-        np.fill_diagonal(Q, -Q.sum(axis=1))
+        Q = generator(rng.uniform(0.1, 5.0, size=(N, N)) * (rng.random((N, N)) < 0.7))
     return JumpSystem(A, B, G, C, D, Q)
+
+
+RATE_QUANTUM = 2.0**-40
+"""The corpus's rates are multiples of this (1/s): a row of rates up to 2^12 then sums exactly in
+floating point, so ``q_ii = -sum_j q_ij`` is exact and no :class:`~replication.mjls.system.RateCorrection` is needed."""
+
+
+def generator(rates: np.ndarray) -> np.ndarray:
+    """A rate matrix from the off-diagonal ``rates`` (the diagonal ignored), each rounded to a multiple of :data:`RATE_QUANTUM`, whose rows sum to zero exactly.
+
+    Example
+    -------
+    >>> Q = generator(np.array([[0.0, 0.1], [0.2, 0.0]]))
+    >>> bool(Q[0].sum() == 0 and Q[1].sum() == 0)
+    True
+    """
+    Q = np.round(np.asarray(rates, dtype=float) / RATE_QUANTUM) * RATE_QUANTUM
+    np.fill_diagonal(Q, 0.0)
+    np.fill_diagonal(Q, -Q.sum(axis=1))
+    return Q
 
 
 def evaluate(seed: int, rtol: float = 1e-4) -> dict:
@@ -191,10 +209,7 @@ def stiff_modes(seed: int) -> tuple[list[tuple], np.ndarray, str]:
         return [one()], np.zeros((1, 1)), kind
     if kind == "identical modes":
         N = int(rng.integers(2, 4))
-        Q = rng.uniform(0.1, 5.0, size=(N, N))
-        np.fill_diagonal(Q, 0.0)
-        np.fill_diagonal(Q, -Q.sum(axis=1))
-        return [one()] * N, Q, kind
+        return [one()] * N, generator(rng.uniform(0.1, 5.0, size=(N, N))), kind
     first = one()
     second = one()
     # the second with the first's sizes of C and D (both are drawn from the same n, m; px may differ)

@@ -89,15 +89,15 @@ def prove_lower(raw, family, g: float, coords, lmi_modes=None, gains=None) -> ce
 
     ``lmi_modes`` are the modes as the LMIs see them (the closed loop for an analysis family,
     with ``gains``); by default ``raw``. If Clarabel's candidates suggest infeasibility but none
-    passes the exact check (its accuracy, about 1e-9, is not enough for stiff problems), the
-    candidate is first moved to the center of the dual set in double precision
+    passes the exact check (its accuracy, about 1e-9, is not enough for stiff problems), each
+    candidate is moved to the center of the dual set in double precision, in its own coordinates
     (:func:`~replication.numerics.candidates.centered_farkas`); then, only if asked for
     (:func:`replication.sdp.multiprecision_available`), the multiprecision solver
     (:data:`replication.sdp.MULTIPRECISION`) is tried once,
     in the first coordinates that gave a candidate, for problems up to :data:`MULTIPRECISION_SIZE`.
     """
     modes = raw if lmi_modes is None else lmi_modes
-    suggested, centered_once = None, False
+    suggested = None
     for T in coords:
         try:
             Z = farkas_candidate(modes, family, g, T)
@@ -107,8 +107,7 @@ def prove_lower(raw, family, g: float, coords, lmi_modes=None, gains=None) -> ce
             proof = cert.lower_proof(raw, family, g, Z, "dual SDP (Clarabel)", T, gains)
             if proof is not None:
                 return proof
-            centered = None if centered_once else centered_farkas(modes, family, g, Z, T)  # the same point moved to the center of the dual set
-            centered_once = True
+            centered = centered_farkas(modes, family, g, Z, T)  # the same point moved to the center of the dual set
             if centered is not None:
                 proof = cert.lower_proof(raw, family, g, centered, "dual SDP (Clarabel), centered by Newton's method on the barrier", T, gains)
                 if proof is not None:

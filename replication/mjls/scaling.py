@@ -5,8 +5,8 @@ nothing of the problem: the optimum, the level of a gain and every proof are
 invariant under a similarity. The floating-point steps that find the proofs are
 not. So :func:`~replication.mjls.synthesize`, :func:`~replication.mjls.optimal_level`
 and :func:`~replication.mjls.attenuation_level` first balance the modes' ``A``
-(:func:`replication.sdp.state_scaling`: one diagonal ``T`` of powers of two for
-every mode, so ``T^-1 A T``, ``T^-1 B``, ``T^-1 G`` and ``C T`` are exact in
+(:func:`canonical_scaling`: one diagonal ``T`` of powers of two for
+every mode, the same for the system in any units, so ``T^-1 A T``, ``T^-1 B``, ``T^-1 G`` and ``C T`` are exact in
 floating point, barring overflow), compute on the balanced system, and map the
 results back exactly: ``K = K_b T^-1``, ``X = T^-T X_b T^-1``, and the coordinates
 of every proof composed with ``T``. A proof about the balanced data is a proof
@@ -20,10 +20,9 @@ from contextlib import contextmanager
 import numpy as np
 
 from ..numerics import certificates as cert
-from ..sdp import state_scaling
 from .system import JumpSystem
 
-__all__ = ["balanced", "unscaled_gains", "unscaled_X", "unscaled_upper", "unscaled_lower", "unscaled_level", "unscaled_errors"]
+__all__ = ["balanced", "canonical_scaling", "unscaled_gains", "unscaled_X", "unscaled_upper", "unscaled_lower", "unscaled_level", "unscaled_errors"]
 
 
 def balanced(system: JumpSystem) -> tuple[JumpSystem, np.ndarray | None]:
@@ -40,7 +39,7 @@ def balanced(system: JumpSystem) -> tuple[JumpSystem, np.ndarray | None]:
     >>> float(abs(sys_b.A[0][0, 1])) < 1e3
     True
     """
-    T = state_scaling([m.A for m in system.modes])
+    T = canonical_scaling([m.A for m in system.modes], [np.hstack([m.B, m.G]) for m in system.modes], [m.C for m in system.modes])
     d = np.diag(T)
     if np.all(d == 1.0):
         return system, None
@@ -56,6 +55,74 @@ def balanced(system: JumpSystem) -> tuple[JumpSystem, np.ndarray | None]:
         if np.count_nonzero(M0) != np.count_nonzero(M):
             return system, None
     return JumpSystem(A, B, G, C, list(system.D), system.Q, F=list(system.F)), T
+
+
+OSBORNE_TOL = 1e-12
+"""Largest ``|log2|`` of a rescaling at which Osborne's iteration has converged (:func:`canonical_scaling`)."""
+
+
+def canonical_scaling(matrices, inputs=(), outputs=()) -> np.ndarray:
+    """A diagonal scaling of powers of two, common to all modes, that is the same for every diagonal similarity of the data.
+
+    Osborne's iteration balances ``M = sum_i |A_i|`` (off its diagonal) to equal row and column
+    sums, ``D^-1 M D``, in real arithmetic; for an irreducible ``M`` the balanced ``D`` is unique up
+    to a factor (Osborne, J. ACM 7, 1960). Its exponents relative to the first state's,
+    ``round(log2 d_i - log2 d_1)``, are then shifted by exactly the integers of any power-of-two
+    similarity of the data. The common factor is the power of two nearest to balancing the
+    ``inputs`` (``[B_i, G_i]``, scaled by ``D^-1``) against the ``outputs`` (``C_i``, scaled by
+    ``D``) in Frobenius norm, which shifts the same way. So a system and the same system in other
+    units (powers of two) balance to the same matrices, bit for bit, and every computation after
+    that is the same. (LAPACK's balancing, :func:`scipy.linalg.matrix_balance`, stops within a
+    factor of two of balance, so it does not have this property.) ``x = T x_b``.
+
+    Parameters
+    ----------
+    matrices : sequence of (n, n) arrays
+        The modes' ``A``.
+    inputs, outputs : sequences of (n, k) and (p, n) arrays, optional
+        The modes' input and output matrices, for the common factor (1 without them).
+
+    Returns
+    -------
+    numpy.ndarray, shape (n, n)
+
+    Example
+    -------
+    >>> A = np.array([[-1.0, 1e6], [1e-6, -2.0]])
+    >>> T = canonical_scaling([A])
+    >>> t = np.diag([2.0**-30, 2.0**12])  # the same system in other units
+    >>> T2 = canonical_scaling([np.linalg.inv(t) @ A @ t])
+    >>> bool(np.array_equal(np.linalg.inv(T) @ A @ T, np.linalg.inv(T2) @ np.linalg.inv(t) @ A @ t @ T2))
+    True
+    """
+    M = sum(np.abs(np.asarray(A, dtype=float)) for A in matrices)
+    n = M.shape[0]
+    M = M * (1.0 - np.eye(n))
+    with np.errstate(all="ignore"):
+        if not np.all(np.isfinite(M)):
+            return np.eye(n)
+        logd = np.zeros(n)
+        for _ in range(500):
+            worst = 0.0
+            for i in range(n):
+                row = float(M[i] @ np.exp2(logd - logd[i]))
+                col = float(M[:, i] @ np.exp2(logd[i] - logd))
+                if row > 0 and col > 0 and np.isfinite(row) and np.isfinite(col):
+                    step = 0.5 * np.log2(row / col)
+                    logd[i] += step
+                    worst = max(worst, abs(step))
+            if worst <= OSBORNE_TOL:
+                break
+    e = np.round(logd - logd[0])
+    if not np.all(np.isfinite(e)) or np.abs(e).max() > 1000:
+        return np.eye(n)
+    d = np.exp2(e)
+    with np.errstate(all="ignore"):
+        size_in = float(np.sqrt(sum(np.sum((np.asarray(B, dtype=float) / d[:, None]) ** 2) for B in inputs))) if len(inputs) else 0.0
+        size_out = float(np.sqrt(sum(np.sum((np.asarray(C, dtype=float) * d[None, :]) ** 2) for C in outputs))) if len(outputs) else 0.0
+    if size_in > 0 and size_out > 0 and np.isfinite(size_in) and np.isfinite(size_out):
+        d = d * np.exp2(np.round(0.5 * np.log2(size_in / size_out)))
+    return np.diag(d)
 
 
 def unscaled_gains(gains, T: np.ndarray) -> list[np.ndarray]:

@@ -13,6 +13,7 @@ Theorem's LMI (6), solved once as an SDP, is held against the bracket.
 
 from __future__ import annotations
 
+import warnings
 from typing import NamedTuple
 
 import numpy as np
@@ -27,8 +28,9 @@ from ..numerics.newton import NewtonResult, continuation, coupled_lyapunov, newt
 from ..numerics.stability import Obstruction, exact_generator, uncontrollable_obstruction
 from ..sdp import state_scaling
 from ..theorem import solve_lmi6
+from . import reduction
 from .analysis import Level, attenuation_level
-from .bracket import RTOL, Bracket, bracket, level_up, nonnegative, relative_width
+from .bracket import RTOL, Bracket, WideBracketWarning, bracket, deliver, level_up, nonnegative, relative_width
 from .provers import coordinates, prove_lower, prove_lower_on_quotient, prove_upper_by_lmi, prove_upper_by_newton, walk
 from .scaling import balanced, unscaled_gains, unscaled_level, unscaled_lower, unscaled_upper, unscaled_X
 from .scaling import unscaled_errors as _unscaled_errors
@@ -369,11 +371,24 @@ def optimal_level(system: JumpSystem, common: bool = False, rtol: float = RTOL, 
     """
     if not isinstance(system, JumpSystem):
         raise ConfigError(f"system: expected a JumpSystem, got {type(system).__name__}")
+    b, estimates, _ = _balanced_route(system, common, rtol, lmi6, strict)
+    return Optimum(b.upper.level, b.lower.level, b.upper, b.lower, common, estimates)
+
+
+def _balanced_route(system: JumpSystem, common: bool, rtol, lmi6: bool, strict: bool):
+    """:func:`_route` on the balanced system (:func:`~replication.mjls.scaling.balanced`), its bracket and its design mapped back to the system as given (``design(g) -> (gains, X, None)``)."""
     sb, T = balanced(system)
+    if T is None:
+        return _route(system, common, rtol, lmi6, strict)
     with _unscaled_errors(T):
-        b, estimates, _ = _route(sb, common, rtol, lmi6, strict)
-    upper, lower = (b.upper, b.lower) if T is None else (unscaled_upper(b.upper, T), unscaled_lower(b.lower, T))
-    return Optimum(upper.level, lower.level, upper, lower, common, estimates)
+        b, estimates, design = _route(sb, common, rtol, lmi6, strict)
+
+    def design_as_given(g):
+        with _unscaled_errors(T):
+            gains, X, T_X = design(g)
+        return unscaled_gains(gains, T), unscaled_X(cert.scale_back(X, T_X), T), None
+
+    return b._replace(upper=unscaled_upper(b.upper, T), lower=unscaled_lower(b.lower, T)), estimates, design_as_given
 
 
 def _route(system: JumpSystem, common: bool, rtol, lmi6: bool, strict: bool):
@@ -384,6 +399,9 @@ def _route(system: JumpSystem, common: bool, rtol, lmi6: bool, strict: bool):
     found = stabilizability(system, common)
     if found is not None:
         raise _obstruction_error(system, found, common)
+    reduced = _reduced_route(system, common, rtol, lmi6, strict)
+    if reduced is not None:
+        return reduced
     zero = _zero_route(system, common)
     if zero is not None:
         return zero
@@ -391,6 +409,33 @@ def _route(system: JumpSystem, common: bool, rtol, lmi6: bool, strict: bool):
     if cross is not None:
         return cross
     return _common_route(system, rtol, lmi6, strict) if common else _mode_dependent_route(system, rtol, lmi6, strict)
+
+
+def _reduced_route(system: JumpSystem, common: bool, rtol, lmi6: bool, strict: bool):
+    """Identical modes, or modes that never jump: the one-mode problems solved, their proofs restated for the jump system (:mod:`.reduction`), else ``None``.
+
+    ``common`` reduces only for identical modes (one gain and one ``X`` for identical vertices is
+    the one-mode problem); the modes of ``Q = 0`` share one ``X`` there.
+    """
+    found = reduction.parts(system)
+    if found is None or (common and found[0] != reduction.IDENTICAL_MODES):
+        return None
+    reason, indices = found
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", WideBracketWarning)  # a mode below the optimum needs no narrow bracket: the width is judged below
+        solved = [_balanced_route(reduction.mode_system(system, i), False, rtol, lmi6, False) for i in indices]
+    b = reduction.lifted_bracket(reason, indices, system.N, [s[0] for s in solved])
+    if b.width > rtol:
+        b = deliver(b, f"optimal level ({reason}): the proven bracket [{b.lower.level:.8g}, {b.upper.level:.8g}] (width {b.width:.1e}) was not narrowed to {rtol:.0e}", strict, stacklevel=5)
+    top = max(range(len(indices)), key=lambda k: solved[k][0].upper.level)
+
+    def design(g):
+        designed = [s[2](g) for s in solved]
+        if reason == reduction.IDENTICAL_MODES:
+            return [designed[0][0][0]] * system.N, [designed[0][1][0]] * system.N, None
+        return [d[0][0] for d in designed], [d[1][0] for d in designed], None
+
+    return b, solved[top][1], design
 
 
 def _zero_route(system: JumpSystem, common: bool):

@@ -63,6 +63,11 @@ RTOL = 1e-11
 MAX_STEPS = 60
 """Newton steps before giving up (quadratic convergence needs a handful)."""
 
+STALL_RTOL = 1e-9
+"""Relative residual below which an iteration that stalls (at the floor of rounding of an ill-conditioned
+equation: measured 1e-11 to 4e-11 on jump systems with an absorbing mode) is taken as converged. Its
+solution is a candidate like any other: every proof built on it is checked exactly."""
+
 POLISH = 3
 """Extra steps after convergence while the residual still decreases (down to the rounding floor)."""
 
@@ -230,15 +235,19 @@ def newton(A, S, P, Q, X0, rtol: float = RTOL, max_steps: int = MAX_STEPS) -> Ne
             raise FloatingPointError("non-finite iterate")
         return Xn, coupled_residual(A, S, P, Qa, Xn)[1]
 
-    best, residual = np.inf, np.inf
+    best, residual, X_best = np.inf, np.inf, None
     try:
         for steps in range(1, max_steps + 1):
             X, residual = step(X)
             if residual <= rtol:
                 break
             if steps > 8 and residual > 0.5 * best:
-                return NewtonResult(None, steps, residual, float("nan"), f"no convergence (residual {residual:.1e})")
-            best = min(best, residual)
+                if best > max(rtol, STALL_RTOL):
+                    return NewtonResult(None, steps, residual, float("nan"), f"no convergence (residual {residual:.1e})")
+                X, residual = X_best, best  # stalled at the floor of rounding, below STALL_RTOL
+                break
+            if residual < best:
+                best, X_best = residual, X
         else:
             return NewtonResult(None, max_steps, residual, float("nan"), f"no convergence in {max_steps} steps (residual {residual:.1e})")
         for _ in range(POLISH):  # quadratic convergence: polish down to the rounding floor
