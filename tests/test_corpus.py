@@ -5,11 +5,15 @@ seconds each). None may be wrong; a problem is solved (optimum bracketed to 1e-4
 designed and certified) or has a proof that no level in reach is achievable.
 """
 
+import warnings
+
 import numpy as np
 import pytest
 
 from replication.mjls import optimal_level
 from replication.mjls.corpus import STIFF_KINDS, evaluate, feedthrough_problem, random_system, similarity, similarity_system, special_problems, stiff_modes, stiff_system
+from replication.mjls.scaling import balanced
+from replication.mjls.system import RateCorrection
 
 SAMPLE = [s for s in range(400) if random_system(s).N * random_system(s).n <= 8][:30]
 
@@ -52,6 +56,27 @@ def test_the_similarity_is_exact_so_the_optimum_is_the_untransformed_one(seed):
         assert np.array_equal(scaled.B[i] * t[:, None], base.B[i]) and np.array_equal(scaled.G[i] * t[:, None], base.G[i])
         assert np.array_equal(scaled.C[i] / t[None, :], base.C[i]) and np.array_equal(scaled.D[i], base.D[i])
     assert np.array_equal(scaled.Q, base.Q)
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_a_system_and_its_similarity_balance_to_the_same_matrices_bit_for_bit(seed):
+    """The engine's canonical balancing (replication.mjls.scaling): the same computation, so the same bracket, in any units."""
+    base, scaled = similarity_system(seed)
+    b, Tb = balanced(base)
+    s, Ts = balanced(scaled)
+    for name in ("A", "B", "G", "C", "D", "F"):
+        assert all(np.array_equal(x, y) for x, y in zip(getattr(b, name), getattr(s, name))), name
+    t = similarity(seed, base.n)
+    diag = [np.ones(base.n) if T is None else np.diag(T) for T in (Tb, Ts)]
+    assert np.array_equal(diag[1] * t, diag[0])  # x = t x_s = t T_s x_b = T_b x_b
+
+
+def test_the_corpus_rates_sum_to_zero_exactly():
+    """The rates are multiples of 2^-40: no row needs the exact correction of its diagonal (no RateCorrection warning)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RateCorrection)
+        systems = [random_system(s) for s in range(300)] + [stiff_system(s) for s in range(30)]
+    assert all(np.all(S.Q.sum(axis=1) == 0) for S in systems)
 
 
 def test_the_stiff_family_is_stiff_and_a_pure_function_of_its_seed():

@@ -8,6 +8,7 @@ those coordinates, where the exact check is done too.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from typing import NamedTuple
 
@@ -230,8 +231,18 @@ def svec(M: np.ndarray) -> np.ndarray:
     >>> svec(np.array([[1.0, 2.0], [2.0, 3.0]])).round(6).tolist()
     [1.0, 2.828427, 3.0]
     """
-    d = M.shape[-1]
-    return np.array([M[..., i, j] * (1.0 if i == j else np.sqrt(2.0)) for i, j in svec_pairs(d)]).T
+    rows, cols, weights = _svec_index(M.shape[-1])
+    return M[..., rows, cols] * weights
+
+
+@functools.lru_cache(maxsize=64)
+def _svec_index(d: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The rows, columns and weights (1 on the diagonal, sqrt 2 off it) of :func:`svec_pairs` as arrays (read-only)."""
+    pairs = svec_pairs(d)
+    out = (np.array([i for i, _ in pairs], dtype=np.intp), np.array([j for _, j in pairs], dtype=np.intp), np.array([1.0 if i == j else np.sqrt(2.0) for i, j in pairs]))
+    for a in out:
+        a.setflags(write=False)
+    return out
 
 
 def smat(v: np.ndarray, d: int) -> np.ndarray:

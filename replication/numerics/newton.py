@@ -96,6 +96,8 @@ def mean_square_abscissa(F: Sequence[np.ndarray], Q: np.ndarray) -> float:
     >>> mean_square_abscissa([-np.eye(2)], np.zeros((1, 1)))
     -2.0
     """
+    if len(F) == 1:  # one mode: the eigenvalues of the generator are lambda_i + lambda_j + q_11
+        return float(2.0 * np.max(np.linalg.eigvals(np.asarray(F[0], dtype=float)).real) + float(np.asarray(Q, dtype=float).reshape(-1)[0]))
     return float(np.max(np.linalg.eigvals(mean_square_stability_matrix(F, Q)).real))
 
 
