@@ -139,7 +139,28 @@ class BracketError(SolverFailure):
 
 
 def deliver(best: Bracket, message: str, strict: bool, stacklevel: int = 3) -> Bracket:
-    """A bracket wider than asked for: raised as :class:`BracketError` (``strict``), else returned with a :class:`WideBracketWarning` saying ``message``."""
+    """A bracket wider than asked for: raised as :class:`BracketError` (``strict``), else returned with a :class:`WideBracketWarning` saying ``message``.
+
+    Parameters
+    ----------
+    best : Bracket
+        The narrowest bracket proven.
+    message : str
+        What was not reached (the warning or the error says it).
+    strict : bool
+    stacklevel : int
+        Of the warning (the caller of the public function).
+
+    Returns
+    -------
+    Bracket
+        ``best``, if not ``strict``.
+
+    Raises
+    ------
+    BracketError
+        If ``strict``, with ``best`` on it.
+    """
     if strict:
         raise BracketError(message, best)
     warnings.warn(WideBracketWarning(f"{message}; the proven bracket is returned"), stacklevel=stacklevel)

@@ -91,6 +91,15 @@ floating point, so ``q_ii = -sum_j q_ij`` is exact and no :class:`~replication.m
 def generator(rates: np.ndarray) -> np.ndarray:
     """A rate matrix from the off-diagonal ``rates`` (the diagonal ignored), each rounded to a multiple of :data:`RATE_QUANTUM`, whose rows sum to zero exactly.
 
+    Parameters
+    ----------
+    rates : (N, N) array
+        Nonnegative rates, 1/s, below 2^12.
+
+    Returns
+    -------
+    numpy.ndarray, shape (N, N)
+
     Example
     -------
     >>> Q = generator(np.array([[0.0, 0.1], [0.2, 0.0]]))

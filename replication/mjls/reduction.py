@@ -44,6 +44,16 @@ NO_JUMPS = "the modes never jump (Q = 0): the LMIs of the modes share no variabl
 def identical_modes(system: JumpSystem, gains=None) -> bool:
     """Whether ``N > 1`` and every mode (and every gain, if given) equals the first, bit for bit.
 
+    Parameters
+    ----------
+    system : JumpSystem
+    gains : list of (m, n) arrays, optional
+        ``K_i`` per mode (:meth:`JumpSystem.gains`), for the level of given gains.
+
+    Returns
+    -------
+    bool
+
     Example
     -------
     >>> A = [[0.0]]
@@ -60,14 +70,36 @@ def identical_modes(system: JumpSystem, gains=None) -> bool:
 
 
 def without_jumps(system: JumpSystem) -> bool:
-    """Whether ``N > 1`` and ``Q`` is exactly zero (every mode absorbing: the modes never jump)."""
+    """Whether ``N > 1`` and ``Q`` is exactly zero (every mode absorbing: the modes never jump).
+
+    Example
+    -------
+    >>> A = [[0.0]]
+    >>> without_jumps(JumpSystem([A, [[1.0]]], [[1.0]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[0.0, 0.0], [0.0, 0.0]]))
+    True
+    """
     return system.N > 1 and not np.any(system.Q)
 
 
 def parts(system: JumpSystem, gains=None) -> tuple[str, list[int]] | None:
-    """The exact reduction that applies: ``(IDENTICAL_MODES, [0])``, ``(NO_JUMPS, [0, ..., N-1])``, or ``None``.
+    """The exact reduction that applies to ``system``, and the modes to solve alone.
 
-    ``gains`` (analysis): identical modes reduce only under one gain in every mode.
+    Parameters
+    ----------
+    system : JumpSystem
+    gains : list of (m, n) arrays, optional
+        For the level of given gains: identical modes reduce only under one gain in every mode.
+
+    Returns
+    -------
+    tuple or None
+        ``(IDENTICAL_MODES, [0])``, ``(NO_JUMPS, [0, ..., N-1])`` (0-based modes), or ``None``.
+
+    Example
+    -------
+    >>> A = [[0.0]]
+    >>> parts(JumpSystem([A, A], [[1.0]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[-1.0, 1.0], [2.0, -2.0]]))[1]
+    [0]
     """
     if identical_modes(system, gains):
         return IDENTICAL_MODES, [0]
@@ -77,7 +109,14 @@ def parts(system: JumpSystem, gains=None) -> tuple[str, list[int]] | None:
 
 
 def mode_system(system: JumpSystem, i: int) -> JumpSystem:
-    """Mode ``i`` (0-based) alone, as a one-mode :class:`JumpSystem` (``Q = 0``)."""
+    """Mode ``i`` (0-based) alone, as a one-mode :class:`JumpSystem` (``Q = 0``).
+
+    Example
+    -------
+    >>> A = [[0.0]]
+    >>> mode_system(JumpSystem([A, [[1.0]]], [[1.0]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[-1.0, 1.0], [2.0, -2.0]]), 1).A[0].tolist()
+    [[1.0]]
+    """
     A, B, G, C, D, F = system.modes[i]
     return JumpSystem(A, B, G, C, D, [[0.0]], F=F)
 
@@ -94,6 +133,23 @@ def lifted_level_proofs(reason: str, indices: list[int], N: int, uppers: list, l
     every mode's gains and ``X`` (identical modes: the mode's, repeated). The lower bound is the
     largest of the modes' lower bounds, with that mode's proof. ``None`` in ``uppers`` or
     ``lowers`` (not proven) propagates.
+
+    Parameters
+    ----------
+    reason : str
+        :data:`IDENTICAL_MODES` or :data:`NO_JUMPS`, recorded in the proofs.
+    indices : list of int
+        The modes solved alone (:func:`parts`).
+    N : int
+        Modes of the jump system.
+    uppers, lowers : lists of UpperProof and LowerProof (or None)
+        The reduced problems' proofs, one per index.
+
+    Returns
+    -------
+    tuple
+        ``(UpperProof or None, LowerProof or None)``, stated for the jump system (no coordinates:
+        each mode's proof was checked in its own).
     """
     if any(u is None for u in uppers):
         return None, max((lw for lw in lowers if lw is not None), key=lambda p: p.level, default=None)
@@ -112,7 +168,13 @@ def lifted_level_proofs(reason: str, indices: list[int], N: int, uppers: list, l
 
 
 def lifted_bracket(reason: str, indices: list[int], N: int, brackets: list[Bracket]) -> Bracket:
-    """The jump system's bracket from the reduced problems' brackets (:func:`lifted_level_proofs`)."""
+    """The jump system's bracket from the reduced problems' brackets (:func:`lifted_level_proofs`; arguments as there, a :class:`~replication.mjls.bracket.Bracket` per index).
+
+    Returns
+    -------
+    Bracket
+        Its attempts are the sum of the reduced problems'.
+    """
     upper, lower = lifted_level_proofs(reason, indices, N, [b.upper for b in brackets], [b.lower for b in brackets])
     return Bracket(upper, lower, sum(b.attempts for b in brackets))
 
@@ -142,7 +204,15 @@ def lift_farkas(Z: np.ndarray, system: JumpSystem) -> list[np.ndarray]:
     ``pi_i L_i Z L_i^T``, ``L_i`` appending to the rows ``q_ij`` times the state rows for each
     coupling ``j`` of :func:`~replication.numerics.certificates.mode_dependent` ``(Q)``: then
     ``M_Y,i = pi_i M_Y`` and ``c`` is unchanged. Checked like any candidate, by
-    :func:`~replication.numerics.certificates.lower_proof` on the jump system.
+    :func:`~replication.numerics.certificates.lower_proof` on the jump system
+    (``tests/test_reduction.py``).
+
+    Parameters
+    ----------
+    Z : (n + q + p, n + q + p) array
+        The one-mode dual variable, in full (not on the null space of the ``W`` columns).
+    system : JumpSystem
+        The jump system of identical modes.
 
     Returns
     -------
