@@ -218,7 +218,8 @@ def stiff_modes(seed: int) -> tuple[list[tuple], np.ndarray, str]:
         return [one()], np.zeros((1, 1)), kind
     if kind == "identical modes":
         N = int(rng.integers(2, 4))
-        return [one()] * N, generator(rng.uniform(0.1, 5.0, size=(N, N))), kind
+        Q = generator(rng.uniform(0.1, 5.0, size=(N, N)))  # drawn before the mode, as it always was
+        return [one()] * N, Q, kind
     first = one()
     second = one()
     # the second with the first's sizes of C and D (both are drawn from the same n, m; px may differ)
