@@ -555,12 +555,17 @@ def _frame_of(X: list) -> np.ndarray | None:
         return None
 
 
+UPPER_TRIES = (1.0, 1e-1, 1e-2)
+"""The levels, relative to ``1e6 |G| |C|``, at which the (Y, W) LMIs are tried for a stabilizing gain when the
+regulator iteration finds none (measured: corpus seed 274 is certified at 1e-1 and not at 1)."""
+
+
 def _lqr_from_lmi(system: JumpSystem, modes, L, reason: str):
     """The regulator solution from a stabilizing gain of the (Y, W) LMIs, or a proof that none is in reach.
 
     When the Lyapunov-type iteration finds no mean-square stabilizing gain, the (Y, W) LMIs at a
-    very large level (they then ask for stabilization only) are solved; their gain starts
-    Kleinman's iteration. If they are infeasible there, a Farkas certificate proves that no level
+    very large level (they then ask for stabilization only; :data:`UPPER_TRIES`) are solved; their
+    gain starts Kleinman's iteration. If they are infeasible there, a Farkas certificate proves that no level
     up to that one is achievable: :class:`InfeasibleError` with the proof.
     """
     raw = system.modes
@@ -568,7 +573,10 @@ def _lqr_from_lmi(system: JumpSystem, modes, L, reason: str):
     scale = max(np.linalg.norm(m.G, 2) * max(np.linalg.norm(m.C, 2), 1e-300) for m in raw)
     big = 1e6 * max(scale, 1e-300)
     coords = coordinates(raw)
-    proof = prove_upper_by_lmi(raw, family, big, coords)
+    for level in UPPER_TRIES:  # the largest level can fail on its own rounding (a tiny disturbance term): then lower ones
+        proof = prove_upper_by_lmi(raw, family, big * level, coords)
+        if proof is not None:
+            break
     if proof is None:
         for level in (big, big / 1e2, big / 1e4):
             lower = prove_lower(raw, family, level, coords)
