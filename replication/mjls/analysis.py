@@ -19,7 +19,7 @@ from ..numerics.deflation import FREQUENCY_PROOF, frequency_lower_proof, peak_fr
 from ..numerics.newton import NewtonResult, continuation, coupled_lyapunov, mean_square_abscissa, newton
 from ..numerics.stability import HURWITZ_PROOF, exact_generator, mean_square_stable
 from . import reduction
-from .bracket import RTOL, Bracket, BracketError, WideBracketWarning, bracket, deliver, level_up, nonnegative, relative_width
+from .bracket import RTOL, BracketError, WideBracketWarning, bracket, level_up, nonnegative, relative_width
 from .provers import coordinates, lyapunov_frame, prove_lower, prove_lower_on_quotient, prove_upper_by_lmi, prove_upper_by_newton, walk
 from .scaling import balanced, unscaled_errors, unscaled_level
 from .system import JumpSystem
@@ -224,11 +224,8 @@ def _reduced_level(system: JumpSystem, K: list, rtol: float, strict: bool) -> Le
         if not lev.mean_square_stable:
             inf = float("inf")
             return Level(inf, inf, False, None, None, abscissa, f"{reason}: mode {i + 1} alone: {lev.instability}")
-    upper, lower = reduction.lifted_level_proofs(reason, indices, system.N, [lev.upper_proof for lev in levels], [lev.lower_proof for lev in levels])
-    b = Bracket(upper, lower, 0)
-    if b.width > rtol:
-        deliver(b, f"bounded-real level of the gains ({reason}): the proven bracket [{lower.level:.8g}, {upper.level:.8g}] (width {b.width:.1e}) was not narrowed to {rtol:.0e}", strict, stacklevel=5)
-    return Level(upper.level, lower.level, True, upper, lower, abscissa)
+    b = reduction.lifted_bracket(reason, indices, system.N, [lev.upper_proof for lev in levels], [lev.lower_proof for lev in levels], rtol, "bounded-real level of the gains", strict)
+    return Level(b.upper.level, b.lower.level, True, b.upper, b.lower, abscissa)
 
 
 def _attenuation_level(system: JumpSystem, gains, rtol: float, strict: bool) -> Level:

@@ -29,10 +29,10 @@ from __future__ import annotations
 import numpy as np
 
 from ..numerics import certificates as cert
-from .bracket import Bracket
+from .bracket import Bracket, deliver
 from .system import JumpSystem
 
-__all__ = ["IDENTICAL_MODES", "NO_JUMPS", "identical_modes", "without_jumps", "parts", "mode_system", "lifted_bracket", "lifted_level_proofs", "lift_farkas", "stationary"]
+__all__ = ["IDENTICAL_MODES", "NO_JUMPS", "identical_modes", "without_jumps", "parts", "mode_system", "lifted_bracket", "lift_farkas", "stationary"]
 
 IDENTICAL_MODES = "identical modes reduce exactly to one mode (the mode's proof lifted: Y_i = Y above, a Farkas certificate lifted by the stationary distribution below)"
 """The reduction behind a proof of a jump system whose modes are identical."""
@@ -121,18 +121,18 @@ def mode_system(system: JumpSystem, i: int) -> JumpSystem:
     return JumpSystem(A, B, G, C, D, [[0.0]], F=F)
 
 
-def _restated(proof, reason: str, i: int, level: float | None = None):
+def _restated(proof, reason: str, i: int):
     where = "the mode" if reason == IDENTICAL_MODES else f"mode {i + 1}"
-    return proof._replace(method=f"{proof.method}; on {where} alone", proof=f"{reason}: {proof.proof}", T=None, **({} if level is None else {"level": level}))
+    return proof._replace(method=f"{proof.method}; on {where} alone", proof=f"{reason}: {proof.proof}", T=None)
 
 
-def lifted_level_proofs(reason: str, indices: list[int], N: int, uppers: list, lowers: list):
-    """``(upper, lower)`` of the jump system from the reduced problems' proofs (``uppers[k]``, ``lowers[k]`` of mode ``indices[k]``).
+def lifted_bracket(reason: str, indices: list[int], N: int, uppers: list, lowers: list, rtol: float, what: str, strict: bool, attempts: int = 0, stacklevel: int = 6) -> Bracket:
+    """The jump system's bracket from the reduced problems' proofs (``uppers[k]``, ``lowers[k]`` of mode ``indices[k]``).
 
     The upper bound is the largest of the modes' (identical modes: the one); its proof carries
     every mode's gains and ``X`` (identical modes: the mode's, repeated). The lower bound is the
-    largest of the modes' lower bounds, with that mode's proof. ``None`` in ``uppers`` or
-    ``lowers`` (not proven) propagates.
+    largest of the modes' lower bounds, with that mode's proof. A bracket wider than ``rtol`` is
+    delivered as :func:`~replication.mjls.bracket.deliver` does (a warning, or raised if ``strict``).
 
     Parameters
     ----------
@@ -142,41 +142,34 @@ def lifted_level_proofs(reason: str, indices: list[int], N: int, uppers: list, l
         The modes solved alone (:func:`parts`).
     N : int
         Modes of the jump system.
-    uppers, lowers : lists of UpperProof and LowerProof (or None)
+    uppers, lowers : lists of UpperProof and LowerProof
         The reduced problems' proofs, one per index.
-
-    Returns
-    -------
-    tuple
-        ``(UpperProof or None, LowerProof or None)``, stated for the jump system (no coordinates:
-        each mode's proof was checked in its own).
-    """
-    if any(u is None for u in uppers):
-        return None, max((lw for lw in lowers if lw is not None), key=lambda p: p.level, default=None)
-    top = max(range(len(uppers)), key=lambda k: uppers[k].level)
-    level = uppers[top].level
-    if reason == IDENTICAL_MODES:
-        gains, X = list(uppers[0].gains) * N, list(uppers[0].X) * N
-    else:
-        gains, X = [u.gains[0] for u in uppers], [u.X[0] for u in uppers]
-    upper = _restated(uppers[top], reason, indices[top], level)._replace(gains=gains, X=X, max_eig=max(u.max_eig for u in uppers))
-    found = [(k, lw) for k, lw in enumerate(lowers) if lw is not None]
-    if not found:
-        return upper, None
-    k, best = max(found, key=lambda kl: kl[1].level)
-    return upper, _restated(best, reason, indices[k]) if best.level > 0 else best
-
-
-def lifted_bracket(reason: str, indices: list[int], N: int, brackets: list[Bracket]) -> Bracket:
-    """The jump system's bracket from the reduced problems' brackets (:func:`lifted_level_proofs`; arguments as there, a :class:`~replication.mjls.bracket.Bracket` per index).
+    rtol : float
+    what : str
+        The level bracketed, named in the warning.
+    strict : bool
+    attempts : int
+        The reduced problems' proof attempts, together.
+    stacklevel : int
+        Of the warning, counted from :func:`~replication.mjls.bracket.deliver` (the caller of the public function).
 
     Returns
     -------
     Bracket
-        Its attempts are the sum of the reduced problems'.
+        Stated for the jump system (no coordinates: each mode's proof was checked in its own).
     """
-    upper, lower = lifted_level_proofs(reason, indices, N, [b.upper for b in brackets], [b.lower for b in brackets])
-    return Bracket(upper, lower, sum(b.attempts for b in brackets))
+    top = max(range(len(uppers)), key=lambda k: uppers[k].level)
+    if reason == IDENTICAL_MODES:
+        gains, X = list(uppers[0].gains) * N, list(uppers[0].X) * N
+    else:
+        gains, X = [u.gains[0] for u in uppers], [u.X[0] for u in uppers]
+    upper = _restated(uppers[top], reason, indices[top])._replace(gains=gains, X=X, max_eig=max(u.max_eig for u in uppers))
+    k = max(range(len(lowers)), key=lambda k: lowers[k].level)
+    lower = _restated(lowers[k], reason, indices[k]) if lowers[k].level > 0 else lowers[k]
+    b = Bracket(upper, lower, attempts)
+    if b.width > rtol:
+        b = deliver(b, f"{what} ({reason}): the proven bracket [{lower.level:.8g}, {upper.level:.8g}] (width {b.width:.1e}) was not narrowed to {rtol:.0e}", strict, stacklevel)
+    return b
 
 
 def stationary(Q) -> np.ndarray:

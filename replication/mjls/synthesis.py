@@ -30,7 +30,7 @@ from ..sdp import state_scaling
 from ..theorem import solve_lmi6
 from . import reduction
 from .analysis import Level, attenuation_level
-from .bracket import RTOL, Bracket, WideBracketWarning, bracket, deliver, level_up, nonnegative, relative_width
+from .bracket import RTOL, Bracket, WideBracketWarning, bracket, level_up, nonnegative, relative_width
 from .provers import coordinates, prove_lower, prove_lower_on_quotient, prove_upper_by_lmi, prove_upper_by_newton, walk
 from .scaling import balanced, unscaled_gains, unscaled_level, unscaled_lower, unscaled_upper, unscaled_X
 from .scaling import unscaled_errors as _unscaled_errors
@@ -424,9 +424,8 @@ def _reduced_route(system: JumpSystem, common: bool, rtol, lmi6: bool, strict: b
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", WideBracketWarning)  # a mode below the optimum needs no narrow bracket: the width is judged below
         solved = [_balanced_route(reduction.mode_system(system, i), False, rtol, lmi6, False) for i in indices]
-    b = reduction.lifted_bracket(reason, indices, system.N, [s[0] for s in solved])
-    if b.width > rtol:
-        b = deliver(b, f"optimal level ({reason}): the proven bracket [{b.lower.level:.8g}, {b.upper.level:.8g}] (width {b.width:.1e}) was not narrowed to {rtol:.0e}", strict, stacklevel=5)
+    brackets = [s[0] for s in solved]
+    b = reduction.lifted_bracket(reason, indices, system.N, [x.upper for x in brackets], [x.lower for x in brackets], rtol, "optimal level", strict, sum(x.attempts for x in brackets), stacklevel=7)
     top = max(range(len(indices)), key=lambda k: solved[k][0].upper.level)
 
     def design(g):
