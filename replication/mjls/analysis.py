@@ -271,7 +271,7 @@ def _general_level(system: JumpSystem, K: list, rtol: float, strict: bool) -> Le
     def lower(g):
         proof = None if quotient is None else prove_lower_on_quotient(quotient, family, g)  # unobservable modes of the closed loop: the full dual is degenerate
         if proof is None:
-            proof = prove_lower(raw, family, g, coordinates(closed, near(g)), closed, K)
+            proof = prove_lower(raw, family, g, coordinates(closed, near(g)), closed, K, () if frame is None else frame.above(g))
         if proof is None and system.N == 1:  # one mode: the level is the H-infinity norm, and one frequency can prove it
             c = closed[0]
             for w in peak_frequencies(c.A, c.G, c.C, c.F, g)[:FREQUENCIES_TRIED]:

@@ -15,6 +15,7 @@ import numpy as np
 
 from ..errors import SolverFailure
 from ..numerics import certificates as cert
+from ..numerics.adjoint import adjoint_farkas
 from ..numerics.candidates import centered_farkas, farkas_candidate, preconditioner, yw_candidate
 from ..numerics.deflation import QUOTIENT_PROOF
 from ..numerics.newton import NewtonResult, continuation, coupled_lyapunov
@@ -73,6 +74,9 @@ def prove_upper_by_lmi(raw, family, g: float, coords, lmi_modes=None, gains=None
     return None
 
 
+ADJOINT_METHOD = "trajectories of the adjoint system (Riccati and Lyapunov equations)"
+"""The method of a lower proof from :func:`~replication.numerics.adjoint.adjoint_farkas`."""
+
 MULTIPRECISION_SIZE = 40
 """Largest total size of the dual variables (sum over the modes) for which the multiprecision
 solver is tried: its time grows fast (measured: about 1.5 s at 26, the Note's MJC analysis, and 60 s
@@ -84,7 +88,7 @@ def _dual_size(modes, family) -> int:
     return sum(n + m[2].shape[1] + m[3].shape[0] + n * len(family.couplings[i]) for i, m in enumerate(modes))
 
 
-def prove_lower(raw, family, g: float, coords, lmi_modes=None, gains=None) -> cert.LowerProof | None:
+def prove_lower(raw, family, g: float, coords, lmi_modes=None, gains=None, solutions=()) -> cert.LowerProof | None:
     """A lower proof at ``g``: the dual SDP's candidate checked exactly, trying each coordinate system.
 
     ``lmi_modes`` are the modes as the LMIs see them (the closed loop for an analysis family,
@@ -97,6 +101,12 @@ def prove_lower(raw, family, g: float, coords, lmi_modes=None, gains=None) -> ce
     in the first coordinates that gave a candidate, for problems up to :data:`MULTIPRECISION_SIZE`.
     """
     modes = raw if lmi_modes is None else lmi_modes
+    if family.w is None or len(set(family.w)) == family.N:  # not for a W shared by several modes
+        for T in coords:
+            for Z in adjoint_farkas(modes, family, g, T, solutions):
+                proof = cert.lower_proof(raw, family, g, Z, ADJOINT_METHOD, T, gains)
+                if proof is not None:
+                    return proof
     suggested = None
     for T in coords:
         try:
@@ -178,6 +188,39 @@ class Frame(NamedTuple):
     def nearest(self, g: float) -> np.ndarray:
         """The solution at the level closest to ``g``."""
         return min(self.solutions, key=lambda s: abs(np.log(s[0] / g)) if np.isfinite(s[0]) else np.inf)[1]
+
+    def above(self, g: float, k: int = 2) -> list[tuple[np.ndarray, list]]:
+        """Solutions at the ``k`` lowest levels above ``g`` as ``(T, X_s)`` pairs, for :func:`~replication.numerics.adjoint.adjoint_farkas`.
+
+        The adjoint candidate at ``g`` is the stronger the closer its solution's level is to the
+        optimum; where the Hamiltonian reaches the imaginary axis there, it must be within about
+        the square of ``g``'s relative distance. So the levels where Newton's method converges
+        are bisected (geometrically) between ``g`` and the lowest solution known above it, down to
+        :data:`BISECTION_RTOL` or :data:`BISECTIONS` solves. Every solution found is kept.
+        """
+        known = sorted((s for s in self.solutions if s[0] > g), key=lambda s: s[0])
+        if not known:
+            return []
+        lo, hi = g, known[0][0]
+        for _ in range(BISECTIONS):
+            if hi / lo - 1.0 <= BISECTION_RTOL:
+                break
+            mid = float(np.sqrt(lo * hi))
+            r = self.solve(mid, self.nearest(mid), 0.0)
+            if r.X is None:
+                lo = mid
+            else:
+                hi = mid
+                self.solutions.append((mid, r.X))
+                known.insert(0, (mid, r.X))
+        return [(self.T, X) for _, X in known[:k]]
+
+
+BISECTIONS = 24
+"""Most Newton solves of one :meth:`Frame.above` (each halves the logarithmic distance to the boundary)."""
+
+BISECTION_RTOL = 1e-11
+"""Relative width at which :meth:`Frame.above` stops bisecting (near the floor of Newton's method's rounding)."""
 
 
 def walk(make_solver: Callable[[np.ndarray], Callable[..., NewtonResult]], X_inf: list, gamma0: float, n: int, T0: np.ndarray | None = None) -> Frame | None:

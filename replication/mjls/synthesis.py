@@ -526,7 +526,7 @@ def _mode_dependent_route(system: JumpSystem, rtol: float, lmi6: bool, strict: b
 
     def lower(g):
         proof = None if quotient is None else prove_lower_on_quotient(quotient, family, g)  # stable unobservable modes: the full dual is degenerate
-        return proof if proof is not None else prove_lower(raw, family, g, coordinates(raw, near(g)))
+        return proof if proof is not None else prove_lower(raw, family, g, coordinates(raw, near(g)), solutions=() if frame is None else frame.above(g))
 
     start = prove_upper(level_up(frame.boundary * (1 + 1e-6), rtol)) if frame is not None else None
     estimate = frame.boundary if frame is not None else float(np.sqrt(max(G_X, 1e-300)))

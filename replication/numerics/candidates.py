@@ -18,7 +18,7 @@ import numpy as np
 from .. import interrupt
 from ..errors import InfeasibleError, SolverFailure
 from ..sdp import solve
-from .certificates import Blocks, Family, exact_modes, lmi_terms, offsets, per_level, reduced, scale_modes, w_free_basis
+from .certificates import Family, dual_blocks, exact_modes, lmi_terms, offsets, per_level, reduced, scale_modes, w_free_basis
 
 __all__ = ["preconditioner", "farkas_candidate", "yw_candidate", "centered_farkas", "dual_maps", "DualMaps", "svec", "smat", "svec_pairs"]
 
@@ -60,12 +60,6 @@ def _layout(modes, family: Family, gamma: float, T: np.ndarray | None):
     return data, offs, bases
 
 
-def _blocks(block, o) -> Blocks:
-    """The :class:`Blocks` of one mode's dual variable, ``block(r, c)`` its ``(r, c)`` block between the offsets ``o`` (rows x, w, z, couplings)."""
-    k = len(o) - 4
-    return Blocks(block(0, 0), block(1, 0), block(1, 1), block(2, 0), block(2, 2), [block(3 + c, 0) for c in range(k)], [block(3 + c, 3 + c) for c in range(k)], block(2, 1))
-
-
 def _farkas_cvxpy(modes, family: Family, gamma: float, T: np.ndarray | None = None, solvers=None) -> list[np.ndarray] | None:
     """:func:`farkas_candidate` posed through cvxpy, for a solver other than Clarabel (the opt-in multiprecision one): same arguments and result."""
     n = modes[0][0].shape[0]
@@ -78,7 +72,7 @@ def _farkas_cvxpy(modes, family: Family, gamma: float, T: np.ndarray | None = No
         else:
             Zt = Z = cp.Variable((o[-1], o[-1]), symmetric=True, name=f"Z_{i + 1}")
         Zs.append(Zt)
-        blocks.append(_blocks(lambda r, c, Z=Z, o=o: Z[o[r] : o[r + 1], o[c] : o[c + 1]], o))
+        blocks.append(dual_blocks(lambda r, c, Z=Z, o=o: Z[o[r] : o[r + 1], o[c] : o[c + 1]], o))
     MY, MW, c = lmi_terms(data, family, 1.0, blocks, cp.trace)
     t = cp.Variable(name="t")
     constraints = [Z >> 0 for Z in Zs] + [sum(cp.trace(Z) for Z in Zs) == 1, c >= t]
@@ -304,7 +298,7 @@ def dual_maps(modes, family: Family, gamma: float, T: np.ndarray | None = None) 
         blocks = []
         for j, o in enumerate(offs):
             Z = (full if j == i else np.zeros((K, o[-1], o[-1]))).view(_Stack)
-            blocks.append(_blocks(lambda r, c, Z=Z, o=o: Z[:, o[r] : o[r + 1], o[c] : o[c + 1]], o))
+            blocks.append(dual_blocks(lambda r, c, Z=Z, o=o: Z[:, o[r] : o[r + 1], o[c] : o[c + 1]], o))
         MY, MW, c = lmi_terms(data, family, 1.0, blocks, _trace)
         parts["MY"].append([np.asarray((M + np.swapaxes(M, -1, -2)) / 2) for M in MY])
         parts["MW"].append([np.asarray(MW[k]) for k, w in enumerate(sorted(set(family.w or ()))) if w in shared])

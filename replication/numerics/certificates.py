@@ -76,6 +76,7 @@ __all__ = [
     "Blocks",
     "feedthrough",
     "offsets",
+    "dual_blocks",
     "lmi_terms",
     "yw_blocks",
     "reduced",
@@ -179,6 +180,12 @@ class Blocks(NamedTuple):
     Zcc: list
     Z32: object = None
     """The (z, w) block: it meets the feedthrough ``F`` (``None`` where there is none)."""
+
+
+def dual_blocks(block, o) -> Blocks:
+    """The :class:`Blocks` of one mode's dual variable, ``block(r, c)`` its ``(r, c)`` block between the offsets ``o`` (rows x, w, z, couplings)."""
+    k = len(o) - 4
+    return Blocks(block(0, 0), block(1, 0), block(1, 1), block(2, 0), block(2, 2), [block(3 + c, 0) for c in range(k)], [block(3 + c, 3 + c) for c in range(k)], block(2, 1))
 
 
 def offsets(n: int, q: int, p: int, k: int) -> list[int]:
