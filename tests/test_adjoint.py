@@ -92,3 +92,15 @@ def test_in_other_coordinates_the_proof_is_the_same_claim():
 def test_a_feedthrough_gives_no_candidate():
     mode = (*plant(2), np.ones((4, 2)))
     assert list(adjoint.adjoint_farkas([mode], FAMILY, 0.5)) == []
+
+
+@pytest.mark.parametrize("seed", [163, 247])
+def test_jump_systems_with_an_absorbing_mode_are_bracketed_to_rtol(seed):
+    """Corpus problems whose SDP dual points were too thin for the exact check (one mode never left): the adjoint route proves their lower bounds."""
+    from replication.mjls import corpus, synthesize
+    from replication.mjls.provers import ADJOINT_METHOD
+
+    system = corpus.random_system(seed)
+    assert any(not np.any(np.delete(row, i)) for i, row in enumerate(system.Q))  # an absorbing mode
+    s = synthesize(system, rtol=1e-4)
+    assert s.width <= 1e-4 and s.lower_proof.method == ADJOINT_METHOD

@@ -195,15 +195,16 @@ class Frame(NamedTuple):
         The adjoint candidate at ``g`` is the stronger the closer its solution's level is to the
         optimum; where the Hamiltonian reaches the imaginary axis there, it must be within about
         the square of ``g``'s relative distance. So the levels where Newton's method converges
-        are bisected (geometrically) between ``g`` and the lowest solution known above it, down to
-        :data:`BISECTION_RTOL` or :data:`BISECTIONS` solves. Every solution found is kept.
+        are bisected (geometrically) between ``g`` and the lowest solution known above it, until
+        the interval is below that square (the distance of its lower end to ``g`` standing for
+        ``g``'s), :data:`BISECTION_RTOL`, or :data:`BISECTIONS` solves. Every solution found is kept.
         """
         known = sorted((s for s in self.solutions if s[0] > g), key=lambda s: s[0])
         if not known:
             return []
         lo, hi = g, known[0][0]
         for _ in range(BISECTIONS):
-            if hi / lo - 1.0 <= BISECTION_RTOL:
+            if hi / lo - 1.0 <= max(BISECTION_RTOL, (lo / g - 1.0) ** 2):  # close enough for the distance of g below the boundary
                 break
             mid = float(np.sqrt(lo * hi))
             r = self.solve(mid, self.nearest(mid), 0.0)

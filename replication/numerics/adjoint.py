@@ -243,28 +243,20 @@ def dual_point(modes, family, gamma: float, Y) -> list[np.ndarray] | None:
     return out
 
 
-SLACK = 1.0
-"""How far above its estimated rounding a margin must be for the exact check to be tried (a guide only)."""
-
-
 def _plausible(modes, family, gamma: float, Z) -> bool:
-    """Whether every ``M_Y > 0`` and ``c > 0`` hold in floating point with margins above :data:`SLACK` times their rounding.
+    """Whether every ``M_Y > 0`` and ``c > 0`` hold in floating point: a guide, so that the exact check is not tried in vain.
 
-    The exact check (:func:`~replication.numerics.certificates.lower_proof`) costs far more than
-    this test at a few tens of states; a candidate whose margins are below the rounding of its
-    own blocks would not pass it.
+    A bound on the rounding of the margins was measured to reject candidates that pass the exact
+    check (corpus seed 247: a margin of 2.5e-15 of the candidate's size, proven), so only the signs
+    are asked for; the exact check (:func:`~replication.numerics.certificates.lower_proof`) decides.
     """
     n = modes[0][0].shape[0]
-    blocks, scale = [], []
-    for i, (Zi, (A, _, G, C, _)) in enumerate(zip(Z, (m[:5] for m in modes))):
+    blocks = []
+    for i, (Zi, (_, _, G, C, _)) in enumerate(zip(Z, (m[:5] for m in modes))):
         o = offsets(n, G.shape[1], C.shape[0], len(family.couplings[i]))
-        b = dual_blocks(lambda r, c, Zi=Zi, o=o: Zi[o[r] : o[r + 1], o[c] : o[c + 1]], o)
-        blocks.append(b)
-        scale.append(np.linalg.norm(A, 2) * np.linalg.norm(b.Z11, 2) + np.linalg.norm(C, 2) * np.linalg.norm(b.Z31, 2) + sum(np.linalg.norm(z, 2) for z in b.Zc1))
+        blocks.append(dual_blocks(lambda r, c, Zi=Zi, o=o: Zi[o[r] : o[r + 1], o[c] : o[c + 1]], o))
     MY, _, c = lmi_terms(per_level(modes, gamma), family, 1.0, blocks, np.trace)
-    eps = np.finfo(float).eps * n * SLACK
-    size = sum(float(np.trace(b.Z22) + np.trace(b.Z33)) for b in blocks)
-    return float(c) > eps * size and all(float(np.linalg.eigvalsh((m + m.T) / 2)[0]) > eps * sum(scale) for m in MY)
+    return float(c) > 0 and all(float(np.linalg.eigvalsh((m + m.T) / 2)[0]) > 0 for m in MY)
 
 
 def adjoint_farkas(modes, family, gamma: float, T: np.ndarray | None = None, solutions=(), above=ABOVE):
