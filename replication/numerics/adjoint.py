@@ -65,14 +65,13 @@ WEIGHT = 0.5
 
 
 def _change_of_variables(mode):
-    """``(A~, C~, B R^-1 B^T, K_0)`` of Eq. (6)'s change of variables: ``K_0 = -D R^-1 B^T``, ``C~ = Pi^T C`` (one zero row if ``D`` is square)."""
+    """``(A~, C~, B R^-1 B^T)`` of Eq. (6)'s change of variables: ``A~ = A - B R^-1 D^T C``, ``C~ = Pi^T C`` (one zero row if ``D`` is square)."""
     A, B, _, C, D = mode[:5]
     R = D.T @ D
-    RiB = np.linalg.solve(R, B.T)  # R^-1 B^T
     At = A - B @ np.linalg.solve(R, D.T @ C)
     Pi = sla.null_space(D.T)
     Ct = Pi.T @ C if Pi.shape[1] else np.zeros((1, A.shape[0]))
-    return At, Ct, B @ RiB, -(D @ RiB), Pi
+    return At, Ct, B @ np.linalg.solve(R, B.T)
 
 
 def riccati_y(mode, gamma: float) -> np.ndarray | None:
@@ -98,7 +97,7 @@ def riccati_y(mode, gamma: float) -> np.ndarray | None:
     >>> float(Y[0, 0]) < 0
     True
     """
-    At, Ct, S, _, _ = _change_of_variables(mode)
+    At, Ct, S = _change_of_variables(mode)
     G = mode[2]
     Qs = G @ G.T / gamma**2 - S
     try:  # scipy: a^T Y + Y a - Y b b^T Y + q = 0 with a = -A~^T, b = C~^T, q = -Qs: the Riccati equation in Y, negated
