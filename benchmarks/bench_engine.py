@@ -8,7 +8,8 @@ For each problem of the Note (SDH per wing state, MJC, and RC's quadratic design
 * ``newton walk``: Newton's method on the coupled Riccati equations, continuation in gamma to
   where it stops converging (no proof; :func:`replication.mjls.provers.walk`);
 * ``upper proof``: one Newton solve at the level and the exact check of Eq. (4);
-* ``lower proof``: the dual SDP's Farkas candidate and its exact check;
+* ``lower proof``: as the engine does it, the adjoint candidates of the walk's solutions
+  (:mod:`replication.numerics.adjoint`), then the dual SDP's, and the exact check;
 * ``optimal_level``: the whole bracket (:func:`replication.mjls.optimal_level`, without the SDP);
 * ``synthesize``: the bracket, the gains and their certified level (without the SDP estimate, its default).
 
@@ -83,7 +84,8 @@ def row(system: JumpSystem, repeat: int, lmi6_Q) -> dict:
     t_up, up = timed(upper, repeat)
     t_floor, _ = timed(floor, repeat)
     family = cert.mode_dependent(system.Q)
-    t_lo, lo = timed(lambda: prove_lower(system.modes, family, level_down(g * (1 - 5e-5)), coordinates(system.modes, (frame.T, frame.nearest(g)))), repeat)
+    g_lo = level_down(g * (1 - 5e-5))
+    t_lo, lo = timed(lambda: prove_lower(system.modes, family, g_lo, coordinates(system.modes, (frame.T, frame.nearest(g))), solutions=frame.above(g_lo)), repeat)
     t_opt, opt = timed(lambda: optimal_level(system, lmi6=False), repeat)
     t_syn, syn = timed(lambda: synthesize(system), max(1, repeat // 2))
     return {
