@@ -51,12 +51,10 @@ def test_the_dual_point_satisfies_its_identities(N):
     Y = [adjoint.riccati_y(m, 2.0 * top) for m in modes]  # each mode's own, at a level above every optimum
     Z = adjoint.dual_point(modes, family, gamma, Y)
     assert Z is not None
-    n = 4
     blocks = []
     for i, Zi in enumerate(Z):
         assert np.linalg.eigvalsh(Zi)[0] > -1e-9 * np.abs(Zi).max()
-        o = cert.offsets(n, 2, 4, len(family.couplings[i]))
-        blocks.append(cert.dual_blocks(lambda r, c, Zi=Zi, o=o: Zi[o[r] : o[r + 1], o[c] : o[c + 1]], o))
+        blocks.append(cert.blocks_of(Zi, cert.offsets(4, 2, 4, len(family.couplings[i]))))
     MY, MW, c = cert.lmi_terms(cert.per_level(modes, gamma), family, 1.0, blocks, np.trace)
     for M, b in zip(MW, blocks):
         np.testing.assert_allclose(M, 0.0, atol=1e-10 * np.abs(b.Z11).max())

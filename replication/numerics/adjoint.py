@@ -49,7 +49,7 @@ import warnings
 import numpy as np
 import scipy.linalg as sla
 
-from .certificates import dual_blocks, exact_modes, feedthrough, lmi_terms, offsets, per_level, scale_modes, w_free_basis
+from .certificates import blocks_of, exact_modes, feedthrough, lmi_terms, offsets, per_level, scale_modes, w_free_basis
 
 __all__ = ["ABOVE", "CANDIDATES", "riccati_y", "dual_point", "adjoint_farkas", "weights"]
 
@@ -146,7 +146,7 @@ class _Operator:
     """
 
     def __init__(self, Abar, H, n):
-        self.Abar, self.H, self.n = Abar, H, n
+        self.Abar, self.n = Abar, n
         self.lu = None
         if len(Abar) > 1:
             nn, N = n * n, len(Abar)
@@ -250,10 +250,7 @@ def _plausible(modes, family, gamma: float, Z) -> bool:
     are asked for; the exact check (:func:`~replication.numerics.certificates.lower_proof`) decides.
     """
     n = modes[0][0].shape[0]
-    blocks = []
-    for i, (Zi, (_, _, G, C, _)) in enumerate(zip(Z, (m[:5] for m in modes))):
-        o = offsets(n, G.shape[1], C.shape[0], len(family.couplings[i]))
-        blocks.append(dual_blocks(lambda r, c, Zi=Zi, o=o: Zi[o[r] : o[r + 1], o[c] : o[c + 1]], o))
+    blocks = [blocks_of(Zi, offsets(n, m[2].shape[1], m[3].shape[0], len(family.couplings[i]))) for i, (Zi, m) in enumerate(zip(Z, modes))]
     MY, _, c = lmi_terms(per_level(modes, gamma), family, 1.0, blocks, np.trace)
     return float(c) > 0 and all(float(np.linalg.eigvalsh((m + m.T) / 2)[0]) > 0 for m in MY)
 
@@ -298,11 +295,7 @@ def adjoint_farkas(modes, family, gamma: float, T: np.ndarray | None = None, sol
     if any(F is not None and np.any(F) for F in map(feedthrough, modes)):
         return
     s = scale_modes(modes, T)
-    if family.w is None:  # the analysis of given gains: the modes are the closed loop, and Z is the full dual variable
-        inverses = [None] * len(modes)
-    else:
-        exact_data = exact_modes(modes, T)
-        inverses = [np.linalg.pinv(w_free_basis(exact_data[i], len(family.couplings[i])).to_float()) for i in range(len(modes))]
+    inverses = None  # the pseudo-inverses of the W-free bases (exact data: formed only once a candidate is found)
 
     def candidates():
         Ti = np.eye(s[0][0].shape[0]) if T is None else np.linalg.inv(T)
@@ -323,7 +316,14 @@ def adjoint_farkas(modes, family, gamma: float, T: np.ndarray | None = None, sol
         Z = dual_point(s, family, gamma, [(y + y.T) / 2 for y in Y])
         if Z is None or not _plausible(s, family, gamma, Z):
             continue
-        yield [z if P is None else (P @ z @ P.T + (P @ z @ P.T).T) / 2 for P, z in zip(inverses, Z)]
+        if family.w is None:  # the analysis of given gains: the modes are the closed loop, and Z is the full dual variable
+            yield Z
+        else:
+            if inverses is None:
+                exact_data = exact_modes(modes, T)
+                inverses = [np.linalg.pinv(w_free_basis(exact_data[i], len(family.couplings[i])).to_float()) for i in range(len(modes))]
+            reduced = [P @ z @ P.T for P, z in zip(inverses, Z)]
+            yield [(z + z.T) / 2 for z in reduced]
         found += 1
         if found == CANDIDATES:
             return

@@ -18,7 +18,7 @@ import numpy as np
 from .. import interrupt
 from ..errors import InfeasibleError, SolverFailure
 from ..sdp import solve
-from .certificates import Family, dual_blocks, exact_modes, lmi_terms, offsets, per_level, reduced, scale_modes, w_free_basis
+from .certificates import Family, blocks_of, dual_blocks, exact_modes, lmi_terms, offsets, per_level, reduced, scale_modes, w_free_basis
 
 __all__ = ["preconditioner", "farkas_candidate", "yw_candidate", "centered_farkas", "dual_maps", "DualMaps", "svec", "smat", "svec_pairs"]
 
@@ -72,7 +72,7 @@ def _farkas_cvxpy(modes, family: Family, gamma: float, T: np.ndarray | None = No
         else:
             Zt = Z = cp.Variable((o[-1], o[-1]), symmetric=True, name=f"Z_{i + 1}")
         Zs.append(Zt)
-        blocks.append(dual_blocks(lambda r, c, Z=Z, o=o: Z[o[r] : o[r + 1], o[c] : o[c + 1]], o))
+        blocks.append(blocks_of(Z, o))
     MY, MW, c = lmi_terms(data, family, 1.0, blocks, cp.trace)
     t = cp.Variable(name="t")
     constraints = [Z >> 0 for Z in Zs] + [sum(cp.trace(Z) for Z in Zs) == 1, c >= t]

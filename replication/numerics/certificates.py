@@ -77,6 +77,7 @@ __all__ = [
     "feedthrough",
     "offsets",
     "dual_blocks",
+    "blocks_of",
     "lmi_terms",
     "yw_blocks",
     "reduced",
@@ -186,6 +187,11 @@ def dual_blocks(block, o) -> Blocks:
     """The :class:`Blocks` of one mode's dual variable, ``block(r, c)`` its ``(r, c)`` block between the offsets ``o`` (rows x, w, z, couplings)."""
     k = len(o) - 4
     return Blocks(block(0, 0), block(1, 0), block(1, 1), block(2, 0), block(2, 2), [block(3 + c, 0) for c in range(k)], [block(3 + c, 3 + c) for c in range(k)], block(2, 1))
+
+
+def blocks_of(Z, o) -> Blocks:
+    """The :class:`Blocks` of one mode's dual variable ``Z`` (a numpy array or a cvxpy expression) at the offsets ``o`` (:func:`offsets`)."""
+    return dual_blocks(lambda r, c: Z[o[r] : o[r + 1], o[c] : o[c + 1]], o)
 
 
 def offsets(n: int, q: int, p: int, k: int) -> list[int]:
