@@ -2,8 +2,6 @@
 
 * a performance output wholly in the cross term (``z = D (M x + u)``, the helicopter-type weighting):
   the optimum against the scipy Riccati bisection of ``replication.validation.reference``;
-* stable unobservable modes (CAREX 1.2's structure): the quotient, exact identities, the optimum
-  against the reference;
 * one frequency of the closed loop: against SLICOT's ``ab13dd`` (python-control's ``linfnorm``).
 """
 
@@ -16,7 +14,6 @@ import pytest
 from replication.mjls import JumpSystem, WideBracketWarning, attenuation_level, corpus, optimal_level, synthesize
 from replication.numerics import certificates as cert
 from replication.numerics import deflation as d
-from replication.numerics.exact import exact
 from replication.validation import reference
 
 RTOL = 1e-4
@@ -97,35 +94,6 @@ def test_common_on_one_mode_is_the_same_problem():
     mode = cross_term_problem(0)
     a, b = optimal_level(JumpSystem(*mode, [[0.0]])), optimal_level(JumpSystem(*mode, [[0.0]]), common=True)
     assert (a.gamma_lower, a.gamma) == (b.gamma_lower, b.gamma)
-
-
-def carex12():
-    """Laub's example 2 (CAREX 1.2): an uncontrollable and unobservable stable mode, ``z = [C x; u]``, ``G = B``."""
-    A = np.array([[4.0, 3.0], [-4.5, -3.5]])
-    B = np.array([[1.0], [-1.0]])
-    C = np.array([[3.0, 2.0], [0.0, 0.0]])
-    D = np.array([[0.0], [1.0]])
-    return A, B, B.copy(), C, D
-
-
-def test_the_quotient_by_a_stable_unobservable_mode_is_exact():
-    mode = carex12()
-    q = d.stable_unobservable_quotient(mode)
-    assert q is not None and q.removed == 1
-    Lam, PB, PG, Cr, D = q.exact
-    assert Lam.shape == (1, 1) and float(Lam.m[0, 0]) > 0  # the unstable mode is what remains
-    assert (exact(mode[4]).T @ Cr).is_zero()  # no cross term in the quotient
-    assert d.stable_unobservable_quotient((mode[0], mode[1], mode[2], np.eye(2), np.zeros((2, 1)) + [[0.0], [1.0]])) is None  # all observable
-
-
-def test_a_stable_unobservable_mode_no_longer_hides_the_lower_bound():
-    mode = carex12()
-    lo, hi = truth(mode)
-    with warnings.catch_warnings():
-        warnings.simplefilter("error", WideBracketWarning)
-        s = synthesize(JumpSystem(*mode, [[0.0]]))
-    assert s.gamma_lower <= hi and s.gamma >= lo and s.gamma / s.gamma_lower - 1 <= RTOL
-    assert s.lower_proof.proof == d.QUOTIENT_PROOF
 
 
 @pytest.mark.parametrize("seed", range(5))

@@ -15,20 +15,26 @@ from typing import NamedTuple
 import numpy as np
 
 from ..numerics import certificates as cert
-from ..numerics.deflation import FREQUENCY_PROOF, frequency_lower_proof, peak_frequencies, stable_unobservable_quotient
+from ..numerics.deflation import FREQUENCY_PROOF, frequency_lower_proof, peak_frequencies
 from ..numerics.newton import NewtonResult, continuation, coupled_lyapunov, mean_square_abscissa, newton
+from ..numerics.quotient import stable_unobservable_quotient
 from ..numerics.stability import HURWITZ_PROOF, exact_generator, mean_square_stable
 from . import reduction
 from .bracket import RTOL, BracketError, WideBracketWarning, bracket, level_up, nonnegative, relative_width
-from .provers import coordinates, lyapunov_frame, prove_lower, prove_lower_on_quotient, prove_upper_by_lmi, prove_upper_by_newton, walk
+from .provers import coordinates, lifted_prover, lyapunov_frame, prove_lower, prove_lower_on_quotient, prove_upper_by_lmi, prove_upper_by_newton, walk
 from .scaling import balanced, unscaled_errors, unscaled_level
-from .system import JumpSystem
+from .system import JumpSystem, Mode
 
 __all__ = ["Level", "attenuation_level", "brl_solver", "brl_riccati"]
 
 FREQUENCIES_TRIED = 8
 """How many of the candidate frequencies (:func:`~replication.numerics.deflation.peak_frequencies`) a
-one-mode lower proof tries when the Farkas certificate fails."""
+one-mode lower proof tries when the Farkas certificate fails (first, above :data:`FREQUENCY_FIRST_STATES` states)."""
+
+FREQUENCY_FIRST_STATES = 12
+"""Above this many states (one mode), the frequency proof is tried before the Farkas certificates: the
+dual SDP's cost grows with the sixth power of the states, one frequency's with the third (the
+order of the search only: each proof is checked exactly, and either proves the same claim)."""
 
 
 class Level(NamedTuple):
@@ -235,6 +241,35 @@ def _attenuation_level(system: JumpSystem, gains, rtol: float, strict: bool) -> 
     return reduced if reduced is not None else _general_level(system, K, rtol, strict)
 
 
+def _brl_frame(closed, Q):
+    """``(make, frame, G_X)``: Newton's method on the bounded-real Riccati equations of a closed loop (:func:`brl_solver`) and its :class:`~.provers.Frame`, walked down from the Lyapunov solution."""
+    make = brl_solver(closed, Q)
+    X_inf = coupled_lyapunov([c.A for c in closed], Q, [-(c.C.T @ c.C) for c in closed])
+    G_X = max(float(np.max(np.linalg.eigvalsh(c.G.T @ x @ c.G))) for c, x in zip(closed, X_inf))
+    frame = walk(make, X_inf, max(2.0 * np.sqrt(max(G_X, 0.0)), 1e-8), closed[0].A.shape[0], lyapunov_frame([c.A for c in closed], Q))
+    return make, frame, G_X
+
+
+def _quotient_upper(raw, Q, K: list, quotient):
+    """Upper proofs for the gains ``K`` from a quotient by stable unobservable modes (:func:`~.provers.lifted_prover`).
+
+    ``quotient`` is the closed loop's, or the open loop's (:func:`~replication.numerics.quotient.stable_unobservable_quotient`
+    without a gain) for gains designed on it: their rounding leaves its subspace invariant only
+    up to the rounding, which the lifted certificate's ``delta Z`` absorbs (the exact check decides).
+    The quotient's closed loop is formed in floating point, ``(P A_cl P^+, P G, C_cl P^+)``.
+    """
+    A, B, G, C, D = raw[0][:5]
+    P, right = quotient.P, quotient.right
+    r, p = P.shape[0], C.shape[0]
+    closed = Mode(P @ (A + B @ K[0]) @ right, np.zeros((r, 0)), P @ G, (C + D @ K[0]) @ right, np.zeros((p, 0)), None)
+
+    def build():
+        _, frame, _ = _brl_frame([closed], Q)
+        return frame, lambda T, X, g: K
+
+    return lifted_prover(raw, Q, quotient, build, "Newton on the bounded-real Riccati equation")
+
+
 def _general_level(system: JumpSystem, K: list, rtol: float, strict: bool) -> Level:
     """:func:`attenuation_level` without the reductions of :mod:`.reduction` (the coupled LMIs themselves)."""
     closed = system.closed_loop(K)
@@ -250,10 +285,7 @@ def _general_level(system: JumpSystem, K: list, rtol: float, strict: bool) -> Le
     zero = cert.zero_level_proof(system.modes, Q, K)
     if zero is not None:  # the output is identically zero: the level is 0, exactly
         return Level(0.0, 0.0, True, zero, nonnegative(), abscissa)
-    make = brl_solver(closed, Q)
-    X_inf = coupled_lyapunov([c.A for c in closed], Q, [-(c.C.T @ c.C) for c in closed])
-    G_X = max(float(np.max(np.linalg.eigvalsh(c.G.T @ x @ c.G))) for c, x in zip(closed, X_inf))
-    frame = walk(make, X_inf, max(2.0 * np.sqrt(max(G_X, 0.0)), 1e-8), system.n, lyapunov_frame([c.A for c in closed], Q))
+    make, frame, G_X = _brl_frame(closed, Q)
     raw = system.modes
     family = cert.analysis(Q)
 
@@ -264,20 +296,31 @@ def _general_level(system: JumpSystem, K: list, rtol: float, strict: bool) -> Le
         def certify(X, eps):
             return cert.upper_proof(raw, Q, K, X, g, f"Newton on the bounded-real Riccati equations (C^T C + {eps:.0e} X)", frame.T)
 
-        return prove_upper_by_newton(frame, g, certify) or prove_upper_by_lmi(raw, family, g, coordinates(closed, near(g)), closed, K)
+        return prove_upper_by_newton(frame, g, certify) or (lifted(g) if lifted is not None else None) or prove_upper_by_lmi(raw, family, g, coordinates(closed, near(g)), closed, K)
 
     quotient = stable_unobservable_quotient(raw[0], K[0]) if system.N == 1 else None
+    found = [] if system.N > 1 else [q for q in (quotient, stable_unobservable_quotient(raw[0])) if q is not None]
+    geometry = max(found, key=lambda q: q.removed) if found else None  # the open loop's removes more for gains designed on it (their rounding)
+    lifted = None if geometry is None else _quotient_upper(raw, Q, K, geometry)
+
+    def by_frequency(g):  # one mode: the level is the H-infinity norm, and one frequency can prove it
+        c = closed[0]
+        for w in peak_frequencies(c.A, c.G, c.C, c.F, g)[:FREQUENCIES_TRIED]:
+            margin = frequency_lower_proof(raw[0], K[0], g, w)
+            if margin is not None:
+                return cert.LowerProof(float(g), margin, margin, f"the frequency response at {w:.6g} rad/s (ball arithmetic)", FREQUENCY_PROOF, None)
+        return None
+
+    frequency_first = system.N == 1 and system.n > FREQUENCY_FIRST_STATES
 
     def lower(g):
         proof = None if quotient is None else prove_lower_on_quotient(quotient, family, g)  # unobservable modes of the closed loop: the full dual is degenerate
+        if proof is None and frequency_first:
+            proof = by_frequency(g)
         if proof is None:
             proof = prove_lower(raw, family, g, coordinates(closed, near(g)), closed, K, () if frame is None else frame.above(g))
-        if proof is None and system.N == 1:  # one mode: the level is the H-infinity norm, and one frequency can prove it
-            c = closed[0]
-            for w in peak_frequencies(c.A, c.G, c.C, c.F, g)[:FREQUENCIES_TRIED]:
-                margin = frequency_lower_proof(raw[0], K[0], g, w)
-                if margin is not None:
-                    return cert.LowerProof(float(g), margin, margin, f"the frequency response at {w:.6g} rad/s (ball arithmetic)", FREQUENCY_PROOF, None)
+        if proof is None and system.N == 1 and not frequency_first:
+            proof = by_frequency(g)
         return proof
 
     start = prove_upper(level_up(frame.boundary * (1 + 1e-6), rtol)) if frame is not None else None

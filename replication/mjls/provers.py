@@ -13,15 +13,15 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..errors import SolverFailure
+from ..errors import InfeasibleError, SolverFailure
 from ..numerics import certificates as cert
 from ..numerics.adjoint import adjoint_farkas
 from ..numerics.candidates import centered_farkas, farkas_candidate, preconditioner, yw_candidate
-from ..numerics.deflation import QUOTIENT_PROOF
 from ..numerics.newton import NewtonResult, continuation, coupled_lyapunov
+from ..numerics.quotient import LIFT_DELTAS, QUOTIENT_PROOF, lift
 from ..sdp import MULTIPRECISION, multiprecision_available, state_scaling
 
-__all__ = ["coordinates", "prove_upper_by_lmi", "prove_upper_by_newton", "prove_lower", "prove_lower_on_quotient", "Frame", "walk", "lyapunov_frame", "EPSILONS"]
+__all__ = ["coordinates", "prove_upper_by_lmi", "prove_upper_by_newton", "prove_lower", "prove_lower_on_quotient", "lifted_prover", "Frame", "walk", "lyapunov_frame", "EPSILONS"]
 
 EPSILONS = (1e-9, 1e-7, 1e-5)
 """Strictness of a Riccati certificate, tried in turn: the equation is solved with ``C^T C + eps X_0``
@@ -133,15 +133,15 @@ def prove_lower(raw, family, g: float, coords, lmi_modes=None, gains=None, solut
     return None
 
 
-def prove_lower_on_quotient(quotient, family, g: float) -> cert.LowerProof | None:
-    """A lower proof at ``g`` from the exact quotient by the stable unobservable modes (:func:`~replication.numerics.deflation.stable_unobservable_quotient`).
+def prove_lower_on_quotient(quotient, family, g: float, solutions=(), near=None) -> cert.LowerProof | None:
+    """A lower proof at ``g`` from the exact quotient by the stable unobservable modes (:func:`~replication.numerics.quotient.stable_unobservable_quotient`).
 
     The quotient's LMIs hold for any solution of the full ones after a congruence, so a Farkas
     certificate of the quotient (:func:`prove_lower`, checked exactly on the quotient's exact data)
     proves ``g`` out of reach for the full problem; the proof is recorded as such
-    (:data:`~replication.numerics.deflation.QUOTIENT_PROOF`, no coordinates of the full problem).
+    (:data:`~replication.numerics.quotient.QUOTIENT_PROOF`, no coordinates of the full problem).
     """
-    proof = prove_lower([quotient.exact], family, g, coordinates([quotient.floats]), [quotient.floats])
+    proof = prove_lower([quotient.exact], family, g, coordinates([quotient.floats], near), [quotient.floats], solutions=solutions)
     if proof is None:
         return None
     removed = f"{quotient.removed} stable unobservable mode{'s' if quotient.removed > 1 else ''}"
@@ -164,6 +164,58 @@ def prove_upper_by_newton(frame, g: float, certify) -> cert.UpperProof | None:
             if found is not None:
                 return found
     return None
+
+
+def lifted_prover(raw, Q, quotient, build: Callable[[], tuple], what: str) -> Callable[[float], cert.UpperProof | None]:
+    """``prove(g)``: upper proofs of a one-mode problem from its quotient by the stable unobservable modes.
+
+    ``build()`` returns ``(frame, gains)`` for the quotient: its :class:`Frame` (walked on the first
+    call only) and ``gains(T, X_s, g)``, the full problem's gains for a quotient solution (``X_s`` a list of one matrix). Each
+    solution of Newton's method on the quotient is lifted
+    (:func:`~replication.numerics.quotient.lift`, ``delta`` each of
+    :data:`~replication.numerics.quotient.LIFT_DELTAS` times the strictness) and checked exactly
+    on the full data ``raw`` (:func:`~replication.numerics.certificates.upper_proof`). A failure to
+    build the quotient's frame (its data are rounded: nothing is claimed from it) gives no proofs.
+    ``prove.above(g)`` is the quotient frame's :meth:`Frame.above` and ``prove.near(g)`` its
+    solution nearest ``g`` with its coordinates, for the lower proofs of the quotient
+    (:func:`prove_lower_on_quotient`).
+    """
+    built: list = []
+
+    def walked() -> tuple:
+        if not built:
+            try:
+                built.append(build())
+            except (SolverFailure, InfeasibleError, np.linalg.LinAlgError):
+                built.append((None, None))
+        return built[0]
+
+    def above(g: float) -> list:
+        frame = walked()[0]
+        return [] if frame is None else frame.above(g)
+
+    def near(g: float) -> tuple | None:
+        frame = walked()[0]
+        return None if frame is None else (frame.T, frame.nearest(g))
+
+    def prove(g: float) -> cert.UpperProof | None:
+        frame, gains = walked()
+
+        def certify(X, eps):
+            K = gains(frame.T, X, g)
+            A_cl = raw[0][0] + raw[0][1] @ K[0]
+            for d in LIFT_DELTAS:
+                T, X_lifted = lift(quotient, A_cl, frame.T, X[0], d * eps)
+                method = f"{what} (C^T C + {eps:.0e} X) of the quotient by the stable unobservable modes, lifted (X = P^T X_r P + delta Z)"
+                proof = cert.upper_proof(raw, Q, K, [X_lifted], g, method, T)
+                if proof is not None:
+                    return proof
+            return None
+
+        return prove_upper_by_newton(frame, g, certify)
+
+    prove.above, prove.near = above, near
+    return prove
 
 
 class Frame(NamedTuple):

@@ -23,15 +23,16 @@ from ..errors import ConfigError, InfeasibleError, SolverFailure
 from ..numerics import certificates as cert
 from ..numerics.candidates import preconditioner, yw_candidate
 from ..numerics.center import analytic_center
-from ..numerics.deflation import ANTISTABLE_PROOF, antistable_gains, antistable_level, antistable_lower_proof, cross_term_only, stable_unobservable_quotient
+from ..numerics.deflation import ANTISTABLE_PROOF, antistable_gains, antistable_level, antistable_lower_proof, cross_term_only
 from ..numerics.newton import NewtonResult, continuation, coupled_lyapunov, newton, stabilizing_lqr
+from ..numerics.quotient import stable_unobservable_quotient
 from ..numerics.stability import Obstruction, exact_generator, uncontrollable_obstruction
 from ..sdp import state_scaling
 from ..theorem import solve_lmi6
 from . import reduction
 from .analysis import Level, attenuation_level
 from .bracket import RTOL, Bracket, WideBracketWarning, bracket, level_up, nonnegative, relative_width
-from .provers import coordinates, prove_lower, prove_lower_on_quotient, prove_upper_by_lmi, prove_upper_by_newton, walk
+from .provers import coordinates, lifted_prover, prove_lower, prove_lower_on_quotient, prove_upper_by_lmi, prove_upper_by_newton, walk
 from .scaling import balanced, unscaled_gains, unscaled_level, unscaled_lower, unscaled_upper, unscaled_X
 from .scaling import unscaled_errors as _unscaled_errors
 from .system import JumpSystem
@@ -501,17 +502,37 @@ def _cross_term_route(system: JumpSystem, rtol: float, strict: bool):
     return b, {"newton": estimate, "lmi6": None}, design
 
 
-def _mode_dependent_route(system: JumpSystem, rtol: float, lmi6: bool, strict: bool):
+def _newton_frame(system: JumpSystem):
+    """``(make, frame, G_X)``: Newton's method on the coupled H-infinity Riccati equations (:func:`hinf_solver`) and its :class:`~.provers.Frame`, walked down from the regulator solution."""
     modes, L = system.normalized()
-    Q = system.Q
-    raw = system.modes
-    make = hinf_solver(modes, L, Q)
-    lqr = stabilizing_lqr([m.A for m in modes], [m.B for m in modes], [m.D.T @ m.D for m in modes], [m.C.T @ m.C for m in modes], Q, rtol=LQR_RTOL)
+    make = hinf_solver(modes, L, system.Q)
+    lqr = stabilizing_lqr([m.A for m in modes], [m.B for m in modes], [m.D.T @ m.D for m in modes], [m.C.T @ m.C for m in modes], system.Q, rtol=LQR_RTOL)
     if lqr.X is None:
         lqr = _lqr_from_lmi(system, modes, L, lqr.reason)
     G_X = max(float(np.max(np.linalg.eigvalsh(m.G.T @ x @ m.G))) for m, x in zip(modes, lqr.X))
     frame = walk(make, lqr.X, max(2.0 * np.sqrt(max(G_X, 0.0)), 1e-8), system.n, _frame_of(lqr.X))
+    return make, frame, G_X
+
+
+def _quotient_upper(system: JumpSystem, quotient):
+    """Upper proofs from the quotient by the stable unobservable modes (:func:`~.provers.lifted_prover`): its gains ``K_r P - R^-1 D^T C``."""
+    A, B, G, C, D = system.modes[0][:5]
+    normal = np.linalg.solve(D.T @ D, D.T @ C)
+
+    def build():
+        make, frame, _ = _newton_frame(JumpSystem(*[[M] for M in quotient.floats], [[0.0]]))
+        return frame, lambda T, X, g: [make.gains(T, X, g)[0] @ quotient.P - normal]
+
+    return lifted_prover(system.modes, system.Q, quotient, build, "Newton on the Riccati equation")
+
+
+def _mode_dependent_route(system: JumpSystem, rtol: float, lmi6: bool, strict: bool):
+    Q = system.Q
+    raw = system.modes
+    make, frame, G_X = _newton_frame(system)
     family = cert.mode_dependent(Q)
+    quotient = stable_unobservable_quotient(raw[0]) if system.N == 1 else None
+    lifted = None if quotient is None else _quotient_upper(system, quotient)
 
     def near(g):
         return None if frame is None else (frame.T, frame.nearest(g))
@@ -520,12 +541,10 @@ def _mode_dependent_route(system: JumpSystem, rtol: float, lmi6: bool, strict: b
         def certify(X, eps):
             return cert.upper_proof(raw, Q, make.gains(frame.T, X, g), X, g, f"Newton on the coupled Riccati equations (C^T C + {eps:.0e} X), central gains of LMI (5)", frame.T)
 
-        return prove_upper_by_newton(frame, g, certify) or prove_upper_by_lmi(raw, family, g, coordinates(raw, near(g)))
-
-    quotient = stable_unobservable_quotient(raw[0]) if system.N == 1 else None
+        return prove_upper_by_newton(frame, g, certify) or (lifted(g) if lifted is not None else None) or prove_upper_by_lmi(raw, family, g, coordinates(raw, near(g)))
 
     def lower(g):
-        proof = None if quotient is None else prove_lower_on_quotient(quotient, family, g)  # stable unobservable modes: the full dual is degenerate
+        proof = None if quotient is None else prove_lower_on_quotient(quotient, family, g, lifted.above(g), lifted.near(g))  # stable unobservable modes: the full dual is degenerate
         return proof if proof is not None else prove_lower(raw, family, g, coordinates(raw, near(g)), solutions=() if frame is None else frame.above(g))
 
     start = prove_upper(level_up(frame.boundary * (1 + 1e-6), rtol)) if frame is not None else None
@@ -534,7 +553,7 @@ def _mode_dependent_route(system: JumpSystem, rtol: float, lmi6: bool, strict: b
     estimates = {"newton": None if frame is None else frame.boundary, "lmi6": None}
     if lmi6:
         T6 = coordinates(raw, near(b.upper.level))[0]
-        estimates["lmi6"] = _lmi6_estimate(modes, Q if system.N > 1 else None, False, T6)
+        estimates["lmi6"] = _lmi6_estimate(system.normalized()[0], Q if system.N > 1 else None, False, T6)
 
     def design(g):
         if frame is not None:

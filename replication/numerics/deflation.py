@@ -41,20 +41,17 @@ from typing import NamedTuple
 import flint
 import numpy as np
 
-from .exact import Exact, exact, null_space
+from .exact import exact
 
 __all__ = [
     "PRECISION",
     "ANTISTABLE_PROOF",
-    "QUOTIENT_MAX_STATES",
-    "QUOTIENT_PROOF",
     "FREQUENCY_PROOF",
     "cross_term_only",
+    "exact_a0",
     "antistable_level",
     "antistable_lower_proof",
     "antistable_gains",
-    "Quotient",
-    "stable_unobservable_quotient",
     "peak_frequencies",
     "frequency_lower_proof",
 ]
@@ -67,110 +64,6 @@ ANTISTABLE_PROOF = (
     "(the output lies wholly in the cross term): the Lyapunov solution of the projected inequality is not positive "
     "definite, checked in ball arithmetic (Arb) on the exact data"
 )
-
-
-QUOTIENT_MAX_STATES = 12
-"""Largest number of states for which the stable unobservable quotient is looked for (its exact
-observability matrix holds powers of ``A0`` up to ``n - 1``, whose rationals grow with ``n``)."""
-
-QUOTIENT_PROOF = (
-    "projection of the (Y, W) synthesis LMIs onto the quotient by the stable unobservable modes of (A - B R^-1 D^T C, C~) "
-    "(an exact rational subspace, Hurwitz exactly), and a Farkas certificate of the quotient's LMIs, checked in exact rational arithmetic"
-)
-
-
-class Quotient(NamedTuple):
-    """A one-mode problem with its stable unobservable modes removed, exactly (:func:`stable_unobservable_quotient`).
-
-    Attributes
-    ----------
-    exact : tuple of Exact
-        ``(Lambda, P B, P G, C_r, D)``: ``P A0 = Lambda P``, ``C~ = C_r P``, exactly.
-    floats : tuple of arrays
-        The same, rounded (for the solvers that propose certificates).
-    removed : int
-        How many modes were removed (the dimension of the stable unobservable subspace).
-    """
-
-    exact: tuple
-    floats: tuple
-    removed: int
-
-
-def stable_unobservable_quotient(mode, gain=None) -> Quotient | None:
-    """The quotient of a one-mode problem by its unobservable subspace, when that subspace is stable: else ``None``.
-
-    With ``A0 = A - B R^-1 D^T C`` and ``C~ = C - D R^-1 D^T C``, the unobservable subspace ``U`` of
-    ``(C~, A0)`` is the null space of the observability matrix, computed exactly. If ``A0`` restricted
-    to ``U`` is Hurwitz (decided exactly) and ``U`` is neither ``{0}`` nor everything, the rows of
-    ``P`` (an exact basis of the annihilator of ``U``) give ``P A0 = Lambda P`` and ``C~ = C_r P``
-    exactly. Congruence of the (Y, W) LMIs by ``P`` (with ``W P^T``) maps a solution at ``gamma``
-    to one of the quotient's LMIs, for the system ``(Lambda, P B, P G, C_r, D)``: a Farkas
-    certificate of the quotient, checked exactly, proves that ``gamma`` is not achievable. The full
-    problem has none in rational numbers that the exact check accepts: its dual optimum lies on
-    the face where ``M_Y`` is singular.
-
-    With a ``gain`` ``K``, the same for the bounded real lemma of the closed loop
-    ``(A + B K, G, C + D K)`` (whose unobservable modes are stable when the loop is): the quotient is
-    ``(Lambda, -, P G, C_r, -)``, with empty ``B`` and ``D`` as in
-    :meth:`replication.mjls.JumpSystem.closed_loop`.
-
-    Parameters
-    ----------
-    mode : tuple
-        ``(A, B, G, C, D[, F])`` numpy arrays; ``F`` must be absent or zero.
-    gain : (m, n) array, optional
-        For the analysis of given gains.
-
-    Returns
-    -------
-    Quotient or None
-        ``None`` also above :data:`QUOTIENT_MAX_STATES` states (not looked for).
-
-    Example
-    -------
-    >>> import numpy as np
-    >>> A = np.array([[1.0, 0.0], [0.0, -1.0]])  # the second mode stable, unobserved and unreached
-    >>> q = stable_unobservable_quotient((A, np.array([[1.0], [0.0]]), np.eye(2), np.array([[1.0, 0.0], [0.0, 0.0]]), np.array([[0.0], [1.0]])))
-    >>> q.removed, q.floats[0]
-    (1, array([[1.]]))
-    """
-    from .stability import hurwitz
-
-    if len(mode) > 5 and mode[5] is not None and np.any(mode[5]):
-        return None
-    if np.asarray(mode[0]).shape[0] > QUOTIENT_MAX_STATES:
-        return None
-    C, D = exact(mode[3]), exact(mode[4])
-    if gain is None:
-        A0, Ri = _a0(mode)
-        Ct = C - D @ (Ri @ (D.T @ C))
-    else:
-        K = exact(gain)
-        A0, Ct = exact(mode[0]) + exact(mode[1]) @ K, C + D @ K
-    n = A0.shape[0]
-    rows, power = [], Ct
-    for _ in range(n):
-        rows.append(power)
-        power = power @ A0
-    O = Exact(flint.fmpq_mat(sum(r.shape[0] for r in rows), n, [v for r in rows for v in r.m.entries()]))
-    U = null_space(O)
-    k = U.shape[1]
-    if k == 0 or k == n:
-        return None
-    F = Exact((U.T @ U).m.solve((U.T @ (A0 @ U)).m))  # A0 U = U F exactly (U is A0-invariant)
-    if not hurwitz(F.m.charpoly()):
-        return None
-    P = null_space(U.T).T  # r x n, P U = 0
-    Pp = P.T @ Exact((P @ P.T).m.inv())  # a right inverse of P
-    Lam = P @ (A0 @ Pp)
-    Cr = Ct @ Pp
-    r = P.shape[0]
-    if gain is None:
-        data = (Lam, P @ exact(mode[1]), P @ exact(mode[2]), Cr, D)
-    else:
-        data = (Lam, Exact(flint.fmpq_mat(r, 0)), P @ exact(mode[2]), Cr, Exact(flint.fmpq_mat(Cr.shape[0], 0)))
-    return Quotient(data, tuple(M.to_float() for M in data), k)
 
 
 def cross_term_only(mode) -> bool:
@@ -203,7 +96,7 @@ def cross_term_only(mode) -> bool:
     return (C - D @ (R.inv() @ (D.T @ C))).is_zero()
 
 
-def _a0(mode):
+def exact_a0(mode):
     """``A0 = A - B R^-1 D^T C`` and ``R^-1`` exactly (:class:`~replication.numerics.exact.Exact`)."""
     A, B, C, D = (exact(mode[k]) for k in (0, 1, 3, 4))
     Ri = (D.T @ D).inv()
@@ -228,7 +121,7 @@ class _Projection(NamedTuple):
 
 def _projection(mode) -> _Projection:
     """:class:`_Projection` of ``mode``: the eigen-decomposition of ``A0`` and the two Lyapunov terms, computed once."""
-    A0, Ri = _a0(mode)
+    A0, Ri = exact_a0(mode)
     A0, Ri = A0.to_float(), Ri.to_float()
     B, G, C, D = (np.asarray(mode[k], dtype=float) for k in (1, 2, 3, 4))
     lam, V = np.linalg.eig(A0)
@@ -339,7 +232,7 @@ def antistable_lower_proof(mode, gamma: float) -> tuple[float, str] | None:
         either way), if ``A0`` has no unstable eigenvalue or one that the enclosures cannot
         separate from the imaginary axis.
     """
-    A0, Ri = _a0(mode)
+    A0, Ri = exact_a0(mode)
     B, G = exact(mode[1]), exact(mode[2])
     old = flint.ctx.prec
     flint.ctx.prec = PRECISION

@@ -144,20 +144,58 @@ def null_space(M: Exact) -> Exact:
     rows = basis.tolist()
     cols = []
     for j in range(nullity):
-        col = [flint.fmpq(rows[i][j]) for i in range(len(rows))]
-        norm = max(abs(float(v)) for v in col)
-        cols.append([v * flint.fmpq(1, 2 ** max(0, int(np.ceil(np.log2(norm))))) if norm > 1 else v for v in col])
+        col = [int(rows[i][j]) for i in range(len(rows))]  # integers (the fraction-free basis), possibly beyond the float range
+        norm = max(abs(v) for v in col)
+        shift = (norm - 1).bit_length() if norm > 1 else 0  # ceil(log2(norm)), exactly
+        cols.append([flint.fmpq(v, 2**shift) for v in col])
     r = M.shape[1]
     return Exact(flint.fmpq_mat(r, nullity, [cols[j][i] for i in range(r) for j in range(nullity)]))
+
+
+BALL_PRECISIONS = (128, 512)
+"""Precisions (bits) at which :func:`positive_definite` first tries to decide in ball arithmetic, in turn."""
+
+
+def _ldl_in_balls(rows: list, prec: int) -> bool | None:
+    """The sign pattern of the pivots of ``M = L D L^T`` (no pivoting) enclosed in Arb balls at ``prec`` bits.
+
+    Every ball holds the exact pivot computed from the exact entries (ball arithmetic is rigorous),
+    so ``True`` (every pivot ball is positive) proves ``M`` positive definite, and ``False`` (a
+    pivot ball is negative after positive ones) proves it is not; ``None``: a ball contains 0.
+    """
+    old = flint.ctx.prec
+    flint.ctx.prec = prec
+    try:
+        a = [[flint.arb(v) for v in r] for r in rows]
+        n = len(a)
+        for k in range(n):
+            d = a[k][k]
+            if not d > 0:
+                return False if d < 0 else None
+            row = a[k]
+            inv = 1 / d
+            for i in range(k + 1, n):
+                if row[i] == 0:  # an exact zero (a ball of radius 0): nothing to eliminate
+                    continue
+                f = row[i] * inv
+                ai = a[i]
+                for j in range(i, n):
+                    ai[j] -= f * row[j]
+        return True
+    finally:
+        flint.ctx.prec = old
 
 
 def positive_definite(M: Exact) -> bool:
     """True iff the symmetric exact matrix ``M`` is positive definite.
 
-    Sylvester's criterion, exactly: the fraction-free (Bareiss) LU factorisation of the
-    integer matrix ``d M`` (``d > 0`` the common denominator) has the leading principal minors
-    on the diagonal of ``U`` when no row exchange is needed; a row exchange means a zero
-    leading minor, so ``M`` is not positive definite.
+    First in ball arithmetic (:func:`_ldl_in_balls` at :data:`BALL_PRECISIONS`): the pivots of
+    ``L D L^T`` enclosed in Arb balls decide whenever no ball contains 0, a proof as exact as the
+    rational one and much faster on large matrices with long entries. Otherwise Sylvester's
+    criterion, exactly: the fraction-free (Bareiss) LU factorisation of the integer matrix
+    ``d M`` (``d > 0`` the common denominator) has the leading principal minors on the diagonal
+    of ``U`` when no row exchange is needed; a row exchange means a zero leading minor, so ``M``
+    is not positive definite.
 
     Raises
     ------
@@ -171,6 +209,11 @@ def positive_definite(M: Exact) -> bool:
         raise ValueError("positive_definite: the matrix is not exactly symmetric")
     if n == 0:
         return True
+    rows = M.m.tolist()
+    for prec in BALL_PRECISIONS:
+        decided = _ldl_in_balls(rows, prec)
+        if decided is not None:
+            return decided
     numer, _ = M.m.numer_denom()  # M = numer / d with d > 0
     P, _, _, U = numer.fflu()
     if P != flint.fmpz_mat(n, n, [int(i == j) for i in range(n) for j in range(n)]):
