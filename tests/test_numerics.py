@@ -111,3 +111,31 @@ def test_missing_solver_is_one_clear_error(plants, monkeypatch):
 def test_infeasible_gamma_names_the_parameter(plants):
     with pytest.raises(InfeasibleError, match="^gamma: 15 is below the optimal level 21.38"):
         solve_lmi6([plants[0]], gamma=15.0)
+
+
+def test_bartels_stewart_is_scipys_lyapunov_solver_to_the_last_bit():
+    """Newton's one-mode Lyapunov solve (``numerics.newton.bartels_stewart``) against scipy's own, bit for bit."""
+    import warnings
+
+    from scipy.linalg import solve_continuous_lyapunov
+
+    from replication.numerics.exact import exact, positive_definite
+    from replication.numerics.newton import bartels_stewart
+
+    rng = np.random.default_rng(80_000)
+    for t in range(300):
+        n = int(rng.integers(1, 25))
+        a = rng.standard_normal((n, n)) * 10.0 ** float(rng.integers(-6, 7))
+        if t % 3 == 0:
+            a = a.T  # a transposed view, as coupled_lyapunov passes it
+        if t % 7 == 0:
+            a[0, :] = 0.0  # a zero eigenvalue: scipy warns, the result is still compared
+        q = rng.standard_normal((n, n))
+        q = q + q.T
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            expected = solve_continuous_lyapunov(a, q)
+        assert np.array_equal(bartels_stewart(a, q), expected, equal_nan=True)
+    a = -np.eye(3) + np.triu(np.ones((3, 3)), 1)
+    x = bartels_stewart(a, -np.eye(3))  # a stable a and a negative right-hand side: X > 0
+    assert positive_definite(exact((x + x.T) / 2))

@@ -37,12 +37,12 @@ No SDP solver is involved.
 
 from __future__ import annotations
 
-import warnings
 from collections.abc import Callable, Sequence
 from typing import NamedTuple
 
 import numpy as np
-from scipy.linalg import solve_continuous_are, solve_continuous_lyapunov
+from scipy.linalg import solve_continuous_are
+from scipy.linalg.lapack import dgees, dtrsyl
 
 from ..markov import mean_square_stability_matrix
 
@@ -101,6 +101,35 @@ def mean_square_abscissa(F: Sequence[np.ndarray], Q: np.ndarray) -> float:
     return float(np.max(np.linalg.eigvals(mean_square_stability_matrix(F, Q)).real))
 
 
+def _ignore(*_):
+    return None
+
+
+def bartels_stewart(a: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """``X`` with ``a X + X a^T = q`` (real ``(n, n)`` arrays): scipy's ``solve_continuous_lyapunov``, without its overhead.
+
+    The same LAPACK calls in the same order as scipy 1.17's: the real Schur form ``a = U R U^T``
+    (``dgees``, after its own workspace query), ``dtrsyl`` on ``U^T q U``, and the back
+    transformation, so the result is the same to the last bit (``tests/test_numerics.py`` checks
+    it). Scipy's input validation, batching wrapper and warning (an eigenvalue pair summing to
+    about zero: Newton's residual test decides anyway) are left out: on the small matrices of
+    Newton's method they cost several times the solve.
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> np.allclose(bartels_stewart(-np.eye(2), -2 * np.eye(2)), np.eye(2))
+    True
+    """
+    lwork = dgees(_ignore, a, lwork=-1)[-2][0].real.astype(np.int_)
+    r, _, _, _, u, _, info = dgees(_ignore, a, lwork=lwork, overwrite_a=0, sort_t=0)
+    if info > 0:
+        raise np.linalg.LinAlgError("Schur form not found")
+    y, scale, info = dtrsyl(r, r, u.T.dot(q.dot(u)), tranb="T")
+    y *= scale
+    return u.dot(y).dot(u.T)
+
+
 def coupled_lyapunov(F: Sequence[np.ndarray], Q: np.ndarray, rhs: Sequence[np.ndarray]) -> list[np.ndarray]:
     """Solve ``F_i^T X_i + X_i F_i + sum_j q_ij X_j = rhs_i`` for every mode, in one linear solve.
 
@@ -130,14 +159,12 @@ def coupled_lyapunov(F: Sequence[np.ndarray], Q: np.ndarray, rhs: Sequence[np.nd
     """
     N, n = len(F), F[0].shape[0]
     Qa = np.asarray(Q, dtype=float)
-    if not all(np.all(np.isfinite(M)) for M in list(F) + list(rhs)):
+    if not all(np.isfinite(M).all() for M in (*F, *rhs)):
         raise np.linalg.LinAlgError("coupled Lyapunov equations with a non-finite coefficient")
     if N == 1:  # one mode: Bartels-Stewart, (F + q/2 I)^T X + X (F + q/2 I) = rhs
         Ft = F[0] + (Qa[0, 0] / 2) * np.eye(n)
-        with warnings.catch_warnings():  # near-singular operators warn; the caller checks the residual anyway
-            warnings.simplefilter("ignore", RuntimeWarning)
-            X = solve_continuous_lyapunov(Ft.T, np.asarray(rhs[0]))
-        if not np.all(np.isfinite(X)):
+        X = bartels_stewart(Ft.T, np.asarray(rhs[0], dtype=float))
+        if not np.isfinite(X).all():
             raise np.linalg.LinAlgError("singular Lyapunov operator")
         return [(X + X.T) / 2]
     nn = n * n
@@ -233,7 +260,7 @@ def newton(A, S, P, Q, X0, rtol: float = RTOL, max_steps: int = MAX_STEPS) -> Ne
         F = [A[i] + S[i] @ X[i] for i in range(N)]
         with np.errstate(all="ignore"):
             Xn = coupled_lyapunov(F, Qa, [X[i] @ S[i] @ X[i] - P[i] for i in range(N)])
-        if not all(np.all(np.isfinite(x)) for x in Xn):
+        if not all(np.isfinite(x).all() for x in Xn):
             raise FloatingPointError("non-finite iterate")
         return Xn, coupled_residual(A, S, P, Qa, Xn)[1]
 
