@@ -37,6 +37,7 @@ No SDP solver is involved.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Sequence
 from typing import NamedTuple
 
@@ -130,6 +131,14 @@ def bartels_stewart(a: np.ndarray, q: np.ndarray) -> np.ndarray:
     return u.dot(y).dot(u.T)
 
 
+@functools.lru_cache(maxsize=32)
+def _coupling(q: bytes, N: int, nn: int) -> np.ndarray:
+    """``kron(Q, I_nn)`` for the rate matrix stored in ``q`` (its bytes): the coupling part of the coupled Lyapunov operator, formed once per ``Q`` (read only)."""
+    M = np.kron(np.frombuffer(q, dtype=float).reshape(N, N), np.eye(nn))
+    M.flags.writeable = False
+    return M
+
+
 def coupled_lyapunov(F: Sequence[np.ndarray], Q: np.ndarray, rhs: Sequence[np.ndarray]) -> list[np.ndarray]:
     """Solve ``F_i^T X_i + X_i F_i + sum_j q_ij X_j = rhs_i`` for every mode, in one linear solve.
 
@@ -169,7 +178,7 @@ def coupled_lyapunov(F: Sequence[np.ndarray], Q: np.ndarray, rhs: Sequence[np.nd
         return [(X + X.T) / 2]
     nn = n * n
     eye = np.eye(n)
-    M = np.kron(Qa, np.eye(nn))
+    M = _coupling(Qa.tobytes(), N, nn).copy()
     for i, Fi in enumerate(F):
         # column-major vec: vec(F^T X) = (I kron F^T) vec X, vec(X F) = (F^T kron I) vec X
         Ft = Fi.T
