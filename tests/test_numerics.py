@@ -139,3 +139,20 @@ def test_bartels_stewart_is_scipys_lyapunov_solver_to_the_last_bit():
     a = -np.eye(3) + np.triu(np.ones((3, 3)), 1)
     x = bartels_stewart(a, -np.eye(3))  # a stable a and a negative right-hand side: X > 0
     assert positive_definite(exact((x + x.T) / 2))
+
+
+def test_the_coupled_lyapunov_operator_follows_its_rate_matrix():
+    """``coupled_lyapunov`` forms ``kron(Q, I)`` once per ``Q``: a changed ``Q`` (same shape) must change the solution, and each solves its equations."""
+    from replication.numerics.newton import coupled_lyapunov
+
+    rng = np.random.default_rng(81_000)
+    n = 3
+    F = [rng.standard_normal((n, n)) - 3 * np.eye(n) for _ in range(2)]
+    rhs = [-np.eye(n), -2 * np.eye(n)]
+    for q in (1.0, 5.0, 1.0):
+        Q = np.array([[-q, q], [2.0, -2.0]])
+        X = coupled_lyapunov(F, Q, rhs)
+        for i in range(2):
+            residual = F[i].T @ X[i] + X[i] @ F[i] + sum(Q[i, j] * X[j] for j in range(2)) - rhs[i]
+            assert np.abs(residual).max() <= 1e-12 * max(1.0, np.abs(X[i]).max())
+    assert not np.allclose(coupled_lyapunov(F, np.array([[-1.0, 1.0], [2.0, -2.0]]), rhs)[0], coupled_lyapunov(F, np.array([[-5.0, 5.0], [2.0, -2.0]]), rhs)[0])
