@@ -296,7 +296,7 @@ def _general_level(system: JumpSystem, K: list, rtol: float, strict: bool) -> Le
         def certify(X, eps):
             return cert.upper_proof(raw, Q, K, X, g, f"Newton on the bounded-real Riccati equations (C^T C + {eps:.0e} X)", frame.T)
 
-        return prove_upper_by_newton(frame, g, certify) or (lifted(g) if lifted is not None else None) or prove_upper_by_lmi(raw, family, g, coordinates(closed, near(g)), closed, K)
+        return prove_upper_by_newton(frame, g, certify) or (lifted.upper(g) if lifted is not None else None) or prove_upper_by_lmi(raw, family, g, coordinates(closed, near(g)), closed, K)
 
     quotient = stable_unobservable_quotient(raw[0], K[0]) if system.N == 1 else None
     found = [] if system.N > 1 else [q for q in (quotient, stable_unobservable_quotient(raw[0])) if q is not None]

@@ -21,7 +21,7 @@ from ..numerics.newton import NewtonResult, continuation, coupled_lyapunov
 from ..numerics.quotient import LIFT_DELTAS, QUOTIENT_PROOF, lift
 from ..sdp import MULTIPRECISION, multiprecision_available, state_scaling
 
-__all__ = ["coordinates", "prove_upper_by_lmi", "prove_upper_by_newton", "prove_lower", "prove_lower_on_quotient", "lifted_prover", "Frame", "walk", "lyapunov_frame", "EPSILONS"]
+__all__ = ["coordinates", "prove_upper_by_lmi", "prove_upper_by_newton", "prove_lower", "prove_lower_on_quotient", "lifted_prover", "Lifted", "Frame", "walk", "lyapunov_frame", "EPSILONS"]
 
 EPSILONS = (1e-9, 1e-7, 1e-5)
 """Strictness of a Riccati certificate, tried in turn: the equation is solved with ``C^T C + eps X_0``
@@ -166,8 +166,16 @@ def prove_upper_by_newton(frame, g: float, certify) -> cert.UpperProof | None:
     return None
 
 
-def lifted_prover(raw, Q, quotient, build: Callable[[], tuple], what: str) -> Callable[[float], cert.UpperProof | None]:
-    """``prove(g)``: upper proofs of a one-mode problem from its quotient by the stable unobservable modes.
+class Lifted(NamedTuple):
+    """The provers of :func:`lifted_prover`: ``upper(g)``, and the quotient frame's ``above(g)`` and ``near(g)``."""
+
+    upper: Callable[[float], cert.UpperProof | None]
+    above: Callable[[float], list]
+    near: Callable[[float], tuple | None]
+
+
+def lifted_prover(raw, Q, quotient, build: Callable[[], tuple], what: str) -> Lifted:
+    """``upper(g)``: upper proofs of a one-mode problem from its quotient by the stable unobservable modes.
 
     ``build()`` returns ``(frame, gains)`` for the quotient: its :class:`Frame` (walked on the first
     call only) and ``gains(T, X_s, g)``, the full problem's gains for a quotient solution (``X_s`` a list of one matrix). Each
@@ -176,9 +184,8 @@ def lifted_prover(raw, Q, quotient, build: Callable[[], tuple], what: str) -> Ca
     :data:`~replication.numerics.quotient.LIFT_DELTAS` times the strictness) and checked exactly
     on the full data ``raw`` (:func:`~replication.numerics.certificates.upper_proof`). A failure to
     build the quotient's frame (its data are rounded: nothing is claimed from it) gives no proofs.
-    ``prove.above(g)`` is the quotient frame's :meth:`Frame.above` and ``prove.near(g)`` its
-    solution nearest ``g`` with its coordinates, for the lower proofs of the quotient
-    (:func:`prove_lower_on_quotient`).
+    ``above(g)`` is the quotient frame's :meth:`Frame.above` and ``near(g)`` its solution nearest
+    ``g`` with its coordinates, for the lower proofs of the quotient (:func:`prove_lower_on_quotient`).
     """
     built: list = []
 
@@ -198,7 +205,7 @@ def lifted_prover(raw, Q, quotient, build: Callable[[], tuple], what: str) -> Ca
         frame = walked()[0]
         return None if frame is None else (frame.T, frame.nearest(g))
 
-    def prove(g: float) -> cert.UpperProof | None:
+    def upper(g: float) -> cert.UpperProof | None:
         frame, gains = walked()
 
         def certify(X, eps):
@@ -214,8 +221,7 @@ def lifted_prover(raw, Q, quotient, build: Callable[[], tuple], what: str) -> Ca
 
         return prove_upper_by_newton(frame, g, certify)
 
-    prove.above, prove.near = above, near
-    return prove
+    return Lifted(upper, above, near)
 
 
 class Frame(NamedTuple):

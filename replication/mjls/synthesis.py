@@ -516,8 +516,7 @@ def _newton_frame(system: JumpSystem):
 
 def _quotient_upper(system: JumpSystem, quotient):
     """Upper proofs from the quotient by the stable unobservable modes (:func:`~.provers.lifted_prover`): its gains ``K_r P - R^-1 D^T C``."""
-    A, B, G, C, D = system.modes[0][:5]
-    normal = np.linalg.solve(D.T @ D, D.T @ C)
+    normal = system.normalized()[1][0]  # R^-1 D^T C
 
     def build():
         make, frame, _ = _newton_frame(JumpSystem(*[[M] for M in quotient.floats], [[0.0]]))
@@ -541,7 +540,7 @@ def _mode_dependent_route(system: JumpSystem, rtol: float, lmi6: bool, strict: b
         def certify(X, eps):
             return cert.upper_proof(raw, Q, make.gains(frame.T, X, g), X, g, f"Newton on the coupled Riccati equations (C^T C + {eps:.0e} X), central gains of LMI (5)", frame.T)
 
-        return prove_upper_by_newton(frame, g, certify) or (lifted(g) if lifted is not None else None) or prove_upper_by_lmi(raw, family, g, coordinates(raw, near(g)))
+        return prove_upper_by_newton(frame, g, certify) or (lifted.upper(g) if lifted is not None else None) or prove_upper_by_lmi(raw, family, g, coordinates(raw, near(g)))
 
     def lower(g):
         proof = None if quotient is None else prove_lower_on_quotient(quotient, family, g, lifted.above(g), lifted.near(g))  # stable unobservable modes: the full dual is degenerate
