@@ -141,15 +141,28 @@ def _compute_results(params, command: str, echo: bool = True, **levels) -> tuple
 def write_outputs(folder: Path, params, results: dict) -> None:
     """Write what ``run`` writes of ``results`` into ``folder``, all of :data:`OUTPUTS` but ``timings.json``.
 
-    ``results.json``, ``ledger.csv``, ``ledger.md`` and Figs. 1a-1c (``.png``, ``.svg``), each
-    a pure function of ``params`` and ``results`` (:func:`replication.pipeline.replicate`).
+    ``results.json``, ``ledger.csv``, ``ledger.md`` (:func:`write_tables`) and Figs. 1a-1c
+    (``.png``, ``.svg``, :func:`write_figures`), each a pure function of ``params`` and
+    ``results`` (:func:`replication.pipeline.replicate`).
     """
-    from . import figures, ledger
+    write_tables(folder, results)
+    write_figures(folder, params, results)
+
+
+def write_tables(folder: Path, results: dict) -> None:
+    """``results.json``, ``ledger.csv`` and ``ledger.md`` of ``results`` into ``folder``."""
+    from . import ledger
 
     rows = results["ledger"]
     (folder / "results.json").write_text(_dump(results))
     (folder / "ledger.csv").write_text(ledger.to_csv(rows))
     (folder / "ledger.md").write_text(ledger.to_markdown(rows))
+
+
+def write_figures(folder: Path, params, results: dict) -> None:
+    """Figs. 1a-1c (``.png``, ``.svg``) into ``folder``: ``params`` and the designs' gains of ``results`` (the first column's suffice)."""
+    from . import figures
+
     gains = {name: d["K"] for name, d in results["designs"].items()}
     figures.save(figures.fig1a(params), folder / "fig1a")
     f1b, f1c = figures.fig1b_1c(params, gains)
@@ -168,12 +181,22 @@ def _run(args) -> int:
     matplotlib.use("Agg")  # files only; the figures module leaves the backend to its caller (notebooks)
     from . import ledger
 
-    results, timings = _compute_results(params, "run")
-    rows = results["ledger"]
-    with failure_context("run, writing the outputs and figures", _advice(params)), output_set(out, OUTPUTS) as tmp:
-        t0 = time.perf_counter()
-        write_outputs(tmp, params, results)
-        timings["write outputs and figures"] = time.perf_counter() - t0
+    with output_set(out, OUTPUTS) as tmp:
+        drawn: list[float] = []
+
+        def draw(first: dict) -> None:  # while the second column is computed (pipeline.replicate)
+            t0 = time.perf_counter()
+            write_figures(tmp, params, first)
+            drawn.append(time.perf_counter() - t0)
+
+        results, timings = _compute_results(params, "run", while_waiting=draw)
+        rows = results["ledger"]
+        with failure_context("run, writing the outputs and figures", _advice(params)):
+            if not drawn:
+                draw(results)
+            t0 = time.perf_counter()
+            write_tables(tmp, results)
+        timings["write outputs and figures"] = time.perf_counter() - t0 + drawn[0]
         print(f"[{len(timings):2d}] {'write outputs and figures':<34s} {timings['write outputs and figures']:6.2f} s", flush=True)
         timings["total (including imports)"] = time.perf_counter() - start
         (tmp / "timings.json").write_text(_dump({k: round(v, 3) for k, v in timings.items()}))

@@ -7,8 +7,10 @@ zero) and transition matrix ``P(t) = expm(Q t)`` (Fig. 1a).
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
-from scipy.linalg import block_diag, expm
+from scipy.linalg import expm
 
 from .errors import ConfigError
 
@@ -124,12 +126,32 @@ def mean_square_stability_matrix(A_modes, Q) -> np.ndarray:
     ``blkdiag(kron(I, A_i) + kron(A_i, I)) + kron(Q^T, I)``; the jump system
     is mean-square stable iff this matrix is Hurwitz. ``Q`` is used as given
     (the coupling readings of :attr:`Parameters.Q_effective` are not all rate
-    matrices); validate user input with :func:`validate_rate_matrix`.
+    matrices); validate user input with :func:`validate_rate_matrix`. Its transpose is the
+    coupled Lyapunov operator ``X_i -> A_i^T X_i + X_i A_i + sum_j q_ij X_j`` (column-major ``vec``).
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> mean_square_stability_matrix([-np.eye(1), -2 * np.eye(1)], [[-1.0, 1.0], [2.0, -2.0]]).tolist()
+    [[-3.0, 2.0], [1.0, -6.0]]
     """
-    Qa = np.asarray(Q, dtype=float)
-    n = A_modes[0].shape[0]
-    blocks = [np.kron(np.eye(n), A) + np.kron(A, np.eye(n)) for A in A_modes]
-    return block_diag(*blocks) + np.kron(Qa.T, np.eye(n * n))
+    A = np.asarray(A_modes, dtype=float)
+    N, n = A.shape[0], A.shape[1]
+    nn = n * n
+    eye = np.eye(n)
+    blocks = (np.einsum("ij,mkl->mikjl", eye, A) + np.einsum("mij,kl->mikjl", A, eye)).reshape(N, nn, nn)  # kron(I, A_i) + kron(A_i, I)
+    M = _coupling(np.ascontiguousarray(np.asarray(Q, dtype=float).T).tobytes(), N, nn).copy()
+    diagonal = np.arange(N)
+    M.reshape(N, nn, N, nn)[diagonal, :, diagonal, :] += blocks
+    return M
+
+
+@functools.lru_cache(maxsize=32)
+def _coupling(q: bytes, N: int, nn: int) -> np.ndarray:
+    """``kron(Q^T, I_nn)`` for ``Q^T`` stored in ``q`` (its bytes): the coupling part of :func:`mean_square_stability_matrix`, formed once per rate matrix (read only)."""
+    M = np.kron(np.frombuffer(q, dtype=float).reshape(N, N), np.eye(nn))
+    M.flags.writeable = False
+    return M
 
 
 def is_mean_square_stable(A_modes, Q) -> bool:

@@ -30,6 +30,8 @@ __all__ = [
     "sweeps_conclusion",
     "stages_table",
     "stages_conclusion",
+    "side_by_side_table",
+    "side_by_side_conclusion",
     "FAMILY_WORDS",
     "validation_table",
     "validation_conclusion",
@@ -367,6 +369,49 @@ def stages_conclusion(table: dict) -> str:
     if table.get("run: wall time (s)") is not None:
         sentence += f"; replicate run takes {table['run: wall time (s)']:.1f} s wall time, imports, second column and outputs included"
     return sentence + "."
+
+
+def side_by_side_table(table: dict) -> tuple[list[str], list[list]]:
+    """The runs of ``benchmarks/bench_side_by_side.py``: one row per version, its commit, runs and median.
+
+    Parameters
+    ----------
+    table : dict
+        The loaded ``side_by_side.json``.
+
+    Returns
+    -------
+    header : list of str
+    rows : list of list
+        ``[version, commit (12 characters), wall times (s, in the order run), median (s)]``.
+    """
+    header = ["version", "commit", "wall times, in the order run (s)", "median (s)"]
+    words = {"before": "when issue 16 was filed", "now": "now"}
+    rows = [[words[k], table[k]["commit"][:12], ", ".join(f"{v:.2f}" for v in table[k]["wall (s)"]), table[k]["median (s)"]] for k in ("before", "now")]
+    return header, rows
+
+
+def side_by_side_conclusion(table: dict) -> str:
+    """One sentence: the two versions' median wall times of ``replicate run`` and their ratio.
+
+    Parameters
+    ----------
+    table : dict
+        The loaded ``side_by_side.json``.
+
+    Returns
+    -------
+    str
+        The sentence, ending in a full stop.
+    """
+    before, now = table["before"], table["now"]
+    ratio = table["ratio of the medians (now / before)"]
+    runs = len(now["wall (s)"])
+    return (
+        f"Run alternately {runs} times each, replicate run took a median {before['median (s)']:.2f} s at commit {before['commit'][:7]} "
+        f"(when issue 16 was filed) and {now['median (s)']:.2f} s at commit {now['commit'][:7]}: {100 * ratio:.0f} % of the time "
+        f"(the issue's goal: at most 50 %)."
+    )
 
 
 # --------------------------------------------------------------------------------------------

@@ -227,7 +227,7 @@ def reading_results(params: Parameters, levels: dict | None = None) -> tuple[dic
     return keep, time.perf_counter() - start
 
 
-def replicate(params: Parameters, progress=None, stage=None, levels: dict | None = None, reading_levels: dict | None = None) -> tuple[dict, dict]:
+def replicate(params: Parameters, progress=None, stage=None, levels: dict | None = None, reading_levels: dict | None = None, while_waiting=None) -> tuple[dict, dict]:
     """Everything ``results.json`` holds: the computation, both ledger columns, the reading, the summaries.
 
     The one computation that ``replicate run``, ``replicate check --recompute`` and the book
@@ -245,6 +245,10 @@ def replicate(params: Parameters, progress=None, stage=None, levels: dict | None
     levels, reading_levels : dict, optional
         The levels to design the gains at, in each column (:func:`compute`; default
         ``BACKOFF`` times each optimum).
+    while_waiting : callable, optional
+        ``while_waiting(first)`` is called with the first column's results (rounded as
+        ``results.json`` holds them) while the worker still computes the second: ``replicate run``
+        draws the figures then, on the core the first column has finished with.
 
     Returns
     -------
@@ -274,6 +278,10 @@ def replicate(params: Parameters, progress=None, stage=None, levels: dict | None
         second = pool.submit(reading_results, spec.parameters(params), reading_levels)
     try:
         results, timings = compute(params, progress=progress, levels=levels)
+        results = jsonable(results)
+        if while_waiting is not None:
+            stage("the figures (the second column computing)")
+            while_waiting(json_ready(results))
         stage(f"the second column (reading {NOTE_READING})")
         reading, reading_time = second.result()
     except BaseException:
@@ -284,7 +292,6 @@ def replicate(params: Parameters, progress=None, stage=None, levels: dict | None
     timings[f"second column: reading {NOTE_READING} (in parallel)"] = reading_time
     if progress:
         progress(f"[{len(timings):2d}] {'reading ' + NOTE_READING + ' (in parallel)':<34s} {reading_time:6.2f} s")
-    results = jsonable(results)
     rows = ledger.add_reading_column(ledger.build_ledger(results), reading["ledger"], NOTE_READING)
     results["ledger"] = rows
     results["ledger_summary"] = ledger.summary(rows)

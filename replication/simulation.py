@@ -35,6 +35,7 @@ __all__ = [
     "mode_system",
     "step_maps",
     "expm_stack",
+    "affine_orbit",
     "simulate",
     "metrics",
     "duration_study",
@@ -185,6 +186,63 @@ def expm_stack(M: np.ndarray) -> np.ndarray:
     return E
 
 
+ORBIT_BLOCK = 128
+"""Steps of a frozen phase advanced at once by :func:`affine_orbit` (its powers ``Phi^j`` are formed up to this ``j``)."""
+
+
+def affine_orbit(Phi: np.ndarray, gam: np.ndarray, x0: np.ndarray, count: int, block: int = ORBIT_BLOCK) -> np.ndarray:
+    """The ``count`` states after ``x0`` of ``x_{k+1} = Phi x_k + gam``, in blocks of ``block`` steps.
+
+    Within a block from ``x_b``, ``x_{b+j} = Phi^j x_b + c_j`` with ``c_j = sum_{i<j} Phi^i gam``:
+    the powers and offsets are formed once (``block`` products), then each block is one stacked
+    product. The recurrence of a frozen phase costs a Python step per ``block`` steps instead of
+    one per step; the states agree with the step-by-step recurrence to rounding.
+
+    Parameters
+    ----------
+    Phi : (n, n) array
+        Map of one step.
+    gam : (n,) array
+        Offset of one step.
+    x0 : (n,) array
+        The state before the first step.
+    count : int
+        Steps.
+    block : int
+        Steps per block.
+
+    Returns
+    -------
+    (count, n) array
+        ``x_1, ..., x_count``.
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> Phi, gam = np.array([[0.5, 0.0], [0.1, 0.9]]), np.array([1.0, 0.0])
+    >>> x, xs = np.zeros(2), []
+    >>> for _ in range(5):
+    ...     x = Phi @ x + gam
+    ...     xs.append(x)
+    >>> bool(np.allclose(affine_orbit(Phi, gam, np.zeros(2), 5, block=2), xs, rtol=1e-15, atol=1e-15))
+    True
+    """
+    n = Phi.shape[0]
+    size = max(1, min(block, count))
+    powers, offsets = np.empty((size, n, n)), np.empty((size, n))
+    powers[0], offsets[0] = Phi, gam
+    for j in range(1, size):
+        powers[j] = Phi @ powers[j - 1]
+        offsets[j] = Phi @ offsets[j - 1] + gam
+    out = np.empty((count, n))
+    x = np.asarray(x0, dtype=float)
+    for start in range(0, count, size):
+        m = min(size, count - start)
+        out[start : start + m] = powers[:m] @ x + offsets[:m]
+        x = out[start + m - 1]
+    return out
+
+
 def simulate(params: Parameters, gains: dict, duration: float | None = None, t_end: float | None = None, step: float = STEP) -> Response:
     """Simulate the Sec. IV.B scenario for the gains ``{"folded": K_1, "open": K_2}``.
 
@@ -225,17 +283,20 @@ def simulate(params: Parameters, gains: dict, duration: float | None = None, t_e
         window = list(zip(Phis, gams))
     else:
         window = []
-    first_window = {int(k): i * WINDOW_SUBSTEPS for i, k in enumerate(k_window)}
-    for k in range(nsteps):
-        j0 = first_window.get(k)
-        if j0 is None:
-            Phi, gam = maps[1.0 if s_mid[k] >= 1.0 else 0.0]
-            x[k + 1] = Phi @ x[k] + gam
-        else:
+    phase = np.where(s_mid >= 1.0, 1, 0)  # per step: 0 folded, 1 open (frozen), 2 in the window
+    phase[k_window] = 2
+    cuts = np.flatnonzero(np.diff(phase)) + 1
+    j = 0  # the window's next substep
+    for a, b in zip(np.r_[0, cuts], np.r_[cuts, nsteps]) if nsteps else ():
+        if phase[a] < 2:
+            x[a + 1 : b + 1] = affine_orbit(*maps[float(phase[a])], x[a], int(b - a))
+            continue
+        for k in range(a, b):
             xk = x[k]
-            for Phi, gam in window[j0 : j0 + WINDOW_SUBSTEPS]:
+            for Phi, gam in window[j : j + WINDOW_SUBSTEPS]:
                 xk = Phi @ xk + gam
             x[k + 1] = xk
+            j += WINDOW_SUBSTEPS
     s_all = deployment_fraction(t, td, T)
     r = params.reading
     if r.first_state == "alpha":

@@ -142,7 +142,8 @@ def test_bartels_stewart_is_scipys_lyapunov_solver_to_the_last_bit():
 
 
 def test_the_coupled_lyapunov_operator_follows_its_rate_matrix():
-    """``coupled_lyapunov`` forms ``kron(Q, I)`` once per ``Q``: a changed ``Q`` (same shape) must change the solution, and each solves its equations."""
+    """``coupled_lyapunov`` uses ``kron(Q^T, I)`` formed once per ``Q`` (``markov.mean_square_stability_matrix``):
+    a changed ``Q`` (same shape) must change the solution, and each solves its equations."""
     from replication.numerics.newton import coupled_lyapunov
 
     rng = np.random.default_rng(81_000)
@@ -156,3 +157,70 @@ def test_the_coupled_lyapunov_operator_follows_its_rate_matrix():
             residual = F[i].T @ X[i] + X[i] @ F[i] + sum(Q[i, j] * X[j] for j in range(2)) - rhs[i]
             assert np.abs(residual).max() <= 1e-12 * max(1.0, np.abs(X[i]).max())
     assert not np.allclose(coupled_lyapunov(F, np.array([[-1.0, 1.0], [2.0, -2.0]]), rhs)[0], coupled_lyapunov(F, np.array([[-5.0, 5.0], [2.0, -2.0]]), rhs)[0])
+
+
+def test_the_second_moment_generator_is_its_kronecker_formula_bit_for_bit():
+    """``markov.mean_square_stability_matrix`` (one batched construction, the coupling cached per ``Q``) is
+    ``blkdiag(kron(I, A_i) + kron(A_i, I)) + kron(Q^T, I)`` formed term by term, to the last bit (its transpose
+    is the coupled Lyapunov operator that ``coupled_lyapunov`` solves)."""
+    from scipy.linalg import block_diag
+
+    from replication.markov import mean_square_stability_matrix
+
+    for seed in range(60):
+        rng = np.random.default_rng(82_000 + seed)
+        N, n = 1 + seed % 4, 1 + seed % 5
+        A = [rng.standard_normal((n, n)) * 10.0 ** rng.uniform(-3, 3) for _ in range(N)]
+        Q = rng.random((N, N)) * 10.0 ** rng.uniform(-3, 3)
+        np.fill_diagonal(Q, 0.0)
+        np.fill_diagonal(Q, -Q.sum(axis=1))
+        formula = block_diag(*[np.kron(np.eye(n), a) + np.kron(a, np.eye(n)) for a in A]) + np.kron(Q.T, np.eye(n * n))
+        assert np.array_equal(mean_square_stability_matrix(A, Q), formula)
+
+
+def test_the_coupled_residual_is_each_modes_riccati_residual():
+    """``coupled_residual`` (stacked) against the equations written mode by mode."""
+    from replication.numerics.newton import coupled_residual
+
+    rng = np.random.default_rng(83_000)
+    N, n = 3, 4
+    A, S, P, X = ([rng.standard_normal((n, n)) for _ in range(N)] for _ in range(4))
+    S, P, X = ([(m + m.T) / 2 for m in ms] for ms in (S, P, X))
+    Q = rng.random((N, N))
+    np.fill_diagonal(Q, 0.0)
+    np.fill_diagonal(Q, -Q.sum(axis=1))
+    res, rel = coupled_residual(A, S, P, Q, X)
+    scale = 0.0
+    for i in range(N):
+        expected = A[i].T @ X[i] + X[i] @ A[i] + sum(Q[i, j] * X[j] for j in range(N)) + P[i] + X[i] @ S[i] @ X[i]
+        assert np.allclose(res[i], expected, rtol=1e-13, atol=1e-13)
+        scale = max(scale, np.abs(A[i].T @ X[i]).max(), np.abs(P[i]).max(), np.abs(X[i] @ S[i] @ X[i]).max())
+    assert rel == pytest.approx(max(np.abs(r).max() for r in res) / scale, rel=1e-15)
+
+
+def test_the_regulator_iteration_gives_up_on_a_plateau():
+    """Corpus seed 122 (four modes, not stabilizable): the Lyapunov-type iteration's mean-square abscissa settles
+    at a positive value; it gives up once it has stopped falling (``SWEEP_PROGRESS``), well before its 200 sweeps,
+    and claims nothing (the (Y, W) LMIs decide: tests/test_corpus.py)."""
+    from replication.mjls.corpus import random_system
+    from replication.numerics.newton import SWEEP_PROGRESS, stabilizing_lqr
+
+    system = random_system(122)
+    modes, _ = system.normalized()
+    r = stabilizing_lqr([m.A for m in modes], [m.B for m in modes], [m.D.T @ m.D for m in modes], [m.C.T @ m.C for m in modes], system.Q)
+    assert r.X is None and "stopped falling" in r.reason
+    assert SWEEP_PROGRESS[1] <= r.steps < 200
+
+
+def test_a_warm_start_below_the_level_fails_in_a_few_steps():
+    """``x' = -x + w``, ``z = x``: level 1. From the solution at 1.001, Newton's method converges at 1.0005 and,
+    below the level (0.9999, no real solution), stops within four steps (``WARM_RESIDUAL``: it had nine)."""
+    from replication.numerics.newton import newton
+
+    A, P, Q = [np.array([[-1.0]])], [np.eye(1)], np.zeros((1, 1))
+    start = newton(A, [np.eye(1) / 1.001**2], P, Q, [np.zeros((1, 1))])
+    assert start.X is not None and abs(start.X[0][0, 0] - (1 - np.sqrt(1 - 1 / 1.001**2)) * 1.001**2) < 1e-9
+    above = newton(A, [np.eye(1) / 1.0005**2], P, Q, start.X)
+    assert above.X is not None
+    below = newton(A, [np.eye(1) / 0.9999**2], P, Q, start.X)
+    assert below.X is None and below.steps <= 4

@@ -94,3 +94,19 @@ def test_conclusions_follow_the_numbers():
     assert header[-1].startswith("in process, after") and rows[-1] == ["total", 4.0, None, 1.5]
     assert "the largest stage being b (75 %)" in performance.stages_conclusion(before)
     assert len(figures.stages_figure(before, after).axes[0].patches) == 4
+
+
+def test_the_side_by_side_runs_give_a_table_and_a_sentence():
+    """``benchmarks/bench_side_by_side.py``'s table (made up here; the committed one too, if present)."""
+    made_up = {
+        "before": {"commit": "25a1948" + "0" * 33, "wall (s)": [12.0, 11.0, 13.0], "median (s)": 12.0},
+        "now": {"commit": "abcdef1" + "0" * 33, "wall (s)": [5.0, 6.5, 5.5], "median (s)": 5.5},
+        "ratio of the medians (now / before)": 0.458,
+    }
+    committed = RESULTS / "side_by_side.json"
+    for table in [made_up] + ([json.loads(committed.read_text())] if committed.is_file() else []):
+        header, rows = performance.side_by_side_table(table)
+        assert [r[0] for r in rows] == ["when issue 16 was filed", "now"] and all(len(r) == len(header) for r in rows)
+        sentence = performance.side_by_side_conclusion(table)
+        assert sentence.endswith(".") and f"{100 * table['ratio of the medians (now / before)']:.0f} %" in sentence
+    assert "12.00 s at commit 25a1948" in performance.side_by_side_conclusion(made_up)

@@ -6,7 +6,25 @@ from scipy.integrate import solve_ivp
 
 from replication import published
 from replication.augmentation import augmented_plants
-from replication.simulation import deployment_fraction, elevon_trim, exogenous_input, initial_state, metrics, simulate
+from replication.simulation import affine_orbit, deployment_fraction, elevon_trim, exogenous_input, initial_state, metrics, simulate
+
+
+@pytest.mark.parametrize("count, block", [(1, 128), (127, 128), (128, 128), (129, 128), (1000, 7), (5, 1)])
+def test_affine_orbit_is_the_step_by_step_recurrence(count, block):
+    """The blocked frozen-phase recurrence agrees with x_{k+1} = Phi x_k + gam to rounding (seeded maps, contractive and not)."""
+    rng = np.random.default_rng(count + block)
+    for radius in (0.999, 1.001):
+        M = rng.standard_normal((4, 4))
+        Phi = radius * M / np.max(np.abs(np.linalg.eigvals(M)))
+        gam, x0 = rng.standard_normal(4), rng.standard_normal(4)
+        x, expected = x0, []
+        for _ in range(count):
+            x = Phi @ x + gam
+            expected.append(x)
+        got = affine_orbit(Phi, gam, x0, count, block)
+        assert got.shape == (count, 4)
+        scale = np.abs(np.asarray(expected)).max()
+        assert np.abs(got - np.asarray(expected)).max() <= 1e-11 * scale
 
 
 def test_simulation_matches_radau(params):

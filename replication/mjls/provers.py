@@ -16,7 +16,7 @@ import numpy as np
 from ..errors import InfeasibleError, SolverFailure
 from ..numerics import certificates as cert
 from ..numerics.adjoint import adjoint_farkas
-from ..numerics.candidates import centered_farkas, farkas_candidate, preconditioner, yw_candidate
+from ..numerics.candidates import CENTER_MIN_MARGIN, centered_farkas, farkas_candidate, farkas_dual, preconditioner, yw_candidate
 from ..numerics.newton import NewtonResult, continuation, coupled_lyapunov
 from ..numerics.quotient import LIFT_DELTAS, QUOTIENT_PROOF, lift
 from ..sdp import MULTIPRECISION, multiprecision_available, state_scaling
@@ -94,7 +94,9 @@ def prove_lower(raw, family, g: float, coords, lmi_modes=None, gains=None, solut
     ``lmi_modes`` are the modes as the LMIs see them (the closed loop for an analysis family,
     with ``gains``); by default ``raw``. If Clarabel's candidates suggest infeasibility but none
     passes the exact check (its accuracy, about 1e-9, is not enough for stiff problems), each
-    candidate is moved to the center of the dual set in double precision, in its own coordinates
+    candidate whose dual optimum exceeds the solver's accuracy
+    (:data:`~replication.numerics.candidates.CENTER_MIN_MARGIN`) is moved to the center of the dual
+    set in double precision, in its own coordinates
     (:func:`~replication.numerics.candidates.centered_farkas`); then, only if asked for
     (:func:`replication.sdp.multiprecision_available`), the multiprecision solver
     (:data:`replication.sdp.MULTIPRECISION`) is tried once,
@@ -110,14 +112,14 @@ def prove_lower(raw, family, g: float, coords, lmi_modes=None, gains=None, solut
     suggested = None
     for T in coords:
         try:
-            Z = farkas_candidate(modes, family, g, T)
+            Z, margin = farkas_dual(modes, family, g, T)
         except (SolverFailure, np.linalg.LinAlgError):
             continue
         if Z is not None:
             proof = cert.lower_proof(raw, family, g, Z, "dual SDP (Clarabel)", T, gains)
             if proof is not None:
                 return proof
-            centered = centered_farkas(modes, family, g, Z, T)  # the same point moved to the center of the dual set
+            centered = centered_farkas(modes, family, g, Z, T) if margin >= CENTER_MIN_MARGIN else None  # the same point moved to the center of the dual set
             if centered is not None:
                 proof = cert.lower_proof(raw, family, g, centered, "dual SDP (Clarabel), centered by Newton's method on the barrier", T, gains)
                 if proof is not None:
@@ -246,6 +248,15 @@ class Frame(NamedTuple):
     def nearest(self, g: float) -> np.ndarray:
         """The solution at the level closest to ``g``."""
         return min(self.solutions, key=lambda s: abs(np.log(s[0] / g)) if np.isfinite(s[0]) else np.inf)[1]
+
+    def reaches(self, g: float) -> bool:
+        """Whether Newton's method converged at a level at or below ``g`` (a stabilizing solution of the
+        Riccati equations there, to rounding), so that ``g`` is achievable in floating point.
+
+        A guide for the search only: no lower proof at ``g`` is attempted then (none can pass if that
+        solution is right), and nothing is claimed from it.
+        """
+        return any(level <= g for level, _ in self.solutions)
 
     def above(self, g: float, k: int = 2) -> list[tuple[np.ndarray, list]]:
         """Solutions at the ``k`` lowest levels above ``g`` as ``(T, X_s)`` pairs, for :func:`~replication.numerics.adjoint.adjoint_farkas`.

@@ -20,7 +20,7 @@ from ..errors import InfeasibleError, SolverFailure
 from ..sdp import solve
 from .certificates import Family, blocks_of, dual_blocks, exact_modes, lmi_terms, offsets, per_level, reduced, scale_modes, w_free_basis
 
-__all__ = ["preconditioner", "farkas_candidate", "yw_candidate", "centered_farkas", "dual_maps", "DualMaps", "svec", "smat", "svec_pairs"]
+__all__ = ["preconditioner", "farkas_candidate", "yw_candidate", "centered_farkas", "farkas_dual", "CENTER_MIN_MARGIN", "dual_maps", "DualMaps", "svec", "smat", "svec_pairs"]
 
 
 def preconditioner(X: Sequence[np.ndarray]) -> np.ndarray:
@@ -129,6 +129,13 @@ def yw_candidate(modes, family: Family, gamma: float, T: np.ndarray | None = Non
     Y, W = unpack(x[:-1])
     return [(y + y.T) / 2 for y in Y], W
 
+
+CENTER_MIN_MARGIN = 1e-8
+"""Smallest dual optimum ``t`` (:func:`farkas_dual`) of a candidate that is centered when it fails its exact
+check: Clarabel's own accuracy (its default ``tol_gap_rel`` and ``tol_feas``). Below it the SDP does not
+suggest infeasibility beyond its accuracy, and no centered candidate was found to pass (measured on the
+corpus's hardest problems: 0 of 32, each 0.3-1 s); the Note's centered proof has ``t = 1.4e-6``. A guide
+for the search only: every candidate is checked exactly."""
 
 CENTER_MAX_VARIABLES = 300
 """Largest number of free entries of the dual blocks for which a candidate is centered: Newton's method forms a dense
@@ -367,11 +374,30 @@ def farkas_candidate(modes, family: Family, gamma: float, T: np.ndarray | None =
     SolverFailure
         If the solver does not return an optimal solution.
     """
+    if solvers is not None and tuple(solvers) != ("CLARABEL",):
+        return _farkas_cvxpy(modes, family, gamma, T, solvers)
+    return farkas_dual(modes, family, gamma, T)[0]
+
+
+def farkas_dual(modes, family: Family, gamma: float, T: np.ndarray | None = None) -> tuple[list[np.ndarray] | None, float]:
+    """:func:`farkas_candidate`'s dual SDP in Clarabel: the candidate ``Z_i`` (or ``None``) and the dual optimum ``t``.
+
+    ``t`` measures how far the candidate is from the boundary of the dual set, relative to its
+    normalization ``sum tr Z_i = 1``: :func:`~replication.mjls.provers.prove_lower` centers a
+    candidate that fails its exact check only if ``t`` exceeds :data:`CENTER_MIN_MARGIN`.
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> from replication.numerics.certificates import mode_dependent
+    >>> mode = (np.array([[-1.0]]), np.array([[0.0]]), np.array([[1.0]]), np.array([[1.0], [0.0]]), np.array([[0.0], [1.0]]))
+    >>> Z, t = farkas_dual([mode], mode_dependent(np.zeros((1, 1))), 0.5)   # |1/(s+1)| peaks at 1 > 0.5
+    >>> Z is not None and t > 0
+    True
+    """
     import clarabel
     from scipy import sparse
 
-    if solvers is not None and tuple(solvers) != ("CLARABEL",):
-        return _farkas_cvxpy(modes, family, gamma, T, solvers)
     maps = dual_maps(modes, family, gamma, T)
     K = maps.c.shape[0]
     n = modes[0][0].shape[0]
@@ -407,10 +433,10 @@ def farkas_candidate(modes, family: Family, gamma: float, T: np.ndarray | None =
         solution = _clarabel_solve(P, q, A, np.array(b), cones, f"Farkas certificate at gamma = {gamma:.8g}")
     x = np.array(solution.x)
     if not x[-1] > 0:
-        return None
+        return None, float(x[-1])
     out, start = [], 0
     for d in maps.dims:
         k = d * (d + 1) // 2
         out.append(smat(x[start : start + k], d))
         start += k
-    return out
+    return out, float(x[-1])

@@ -37,7 +37,6 @@ No SDP solver is involved.
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Callable, Sequence
 from typing import NamedTuple
 
@@ -71,6 +70,23 @@ solution is a candidate like any other: every proof built on it is checked exact
 
 POLISH = 3
 """Extra steps after convergence while the residual still decreases (down to the rounding floor)."""
+
+SWEEP_PROGRESS = (0.01, 20)
+"""The Lyapunov-type iteration of :func:`stabilizing_lqr` gives up when its mean-square abscissa has
+not fallen by this fraction (1 %) in this many sweeps: it converges to a limit, and on the corpus's
+problems that are not stabilizable the limit is positive (measured: a plateau from the tenth sweep
+on, then 100 to 200 sweeps of the same). Giving up proves nothing: the (Y, W) LMIs decide then."""
+
+WARM_RESIDUAL = 1e-3
+"""A run whose first step has a relative residual below this started near a solution (a warm start
+from a neighbouring level): Newton's method then converges quadratically, and two steps in a row
+(from the third on) that do not halve the best residual end it as stalled (:data:`STALL_RTOL`) or
+failed. Other runs get :data:`PATIENCE` steps first: from afar, the residual may rise before it
+falls. Measured on the Note's problems and the corpus: a failing warm start took 9 steps, most of
+the steps of the walks near the optimum."""
+
+PATIENCE = 8
+"""Steps of a run that did not start warm before a stall ends it (:data:`WARM_RESIDUAL`)."""
 
 
 def mean_square_abscissa(F: Sequence[np.ndarray], Q: np.ndarray) -> float:
@@ -131,14 +147,6 @@ def bartels_stewart(a: np.ndarray, q: np.ndarray) -> np.ndarray:
     return u.dot(y).dot(u.T)
 
 
-@functools.lru_cache(maxsize=32)
-def _coupling(q: bytes, N: int, nn: int) -> np.ndarray:
-    """``kron(Q, I_nn)`` for the rate matrix stored in ``q`` (its bytes): the coupling part of the coupled Lyapunov operator, formed once per ``Q`` (read only)."""
-    M = np.kron(np.frombuffer(q, dtype=float).reshape(N, N), np.eye(nn))
-    M.flags.writeable = False
-    return M
-
-
 def coupled_lyapunov(F: Sequence[np.ndarray], Q: np.ndarray, rhs: Sequence[np.ndarray]) -> list[np.ndarray]:
     """Solve ``F_i^T X_i + X_i F_i + sum_j q_ij X_j = rhs_i`` for every mode, in one linear solve.
 
@@ -166,30 +174,21 @@ def coupled_lyapunov(F: Sequence[np.ndarray], Q: np.ndarray, rhs: Sequence[np.nd
     >>> np.allclose(X[0], np.eye(2))
     True
     """
-    N, n = len(F), F[0].shape[0]
+    F, rhs = np.asarray(F, dtype=float), np.asarray(rhs, dtype=float)  # stacks (N, n, n)
+    N, n = F.shape[0], F.shape[1]
     Qa = np.asarray(Q, dtype=float)
-    if not all(np.isfinite(M).all() for M in (*F, *rhs)):
+    if not (np.isfinite(F).all() and np.isfinite(rhs).all()):
         raise np.linalg.LinAlgError("coupled Lyapunov equations with a non-finite coefficient")
     if N == 1:  # one mode: Bartels-Stewart, (F + q/2 I)^T X + X (F + q/2 I) = rhs
         Ft = F[0] + (Qa[0, 0] / 2) * np.eye(n)
-        X = bartels_stewart(Ft.T, np.asarray(rhs[0], dtype=float))
+        X = bartels_stewart(Ft.T, rhs[0])
         if not np.isfinite(X).all():
             raise np.linalg.LinAlgError("singular Lyapunov operator")
         return [(X + X.T) / 2]
-    nn = n * n
-    eye = np.eye(n)
-    M = _coupling(Qa.tobytes(), N, nn).copy()
-    for i, Fi in enumerate(F):
-        # column-major vec: vec(F^T X) = (I kron F^T) vec X, vec(X F) = (F^T kron I) vec X
-        Ft = Fi.T
-        block = M[i * nn : (i + 1) * nn, i * nn : (i + 1) * nn]
-        block += np.einsum("ij,kl->ikjl", eye, Ft).reshape(nn, nn) + np.einsum("ij,kl->ikjl", Ft, eye).reshape(nn, nn)
-    x = np.linalg.solve(M, np.concatenate([np.asarray(r).reshape(-1, order="F") for r in rhs]))
-    out = []
-    for i in range(N):
-        X = x[i * nn : (i + 1) * nn].reshape(n, n, order="F")
-        out.append((X + X.T) / 2)
-    return out
+    M = mean_square_stability_matrix(F, Qa).T  # the coupled Lyapunov operator (column-major vec)
+    x = np.linalg.solve(M, rhs.transpose(0, 2, 1).reshape(-1))
+    X = x.reshape(N, n, n).transpose(0, 2, 1)
+    return list((X + X.transpose(0, 2, 1)) / 2)
 
 
 def coupled_residual(A, S, P, Q, X) -> tuple[list[np.ndarray], float]:
@@ -197,15 +196,12 @@ def coupled_residual(A, S, P, Q, X) -> tuple[list[np.ndarray], float]:
 
     The relative size is ``max_i |R_i|_max / max(|A_i^T X_i|, |P_i|, |X_i S_i X_i|, 1e-300)``.
     """
-    N = len(A)
-    res, scale = [], 1e-300
-    for i in range(N):
-        AX = A[i].T @ X[i]
-        XSX = X[i] @ S[i] @ X[i]
-        coupling = sum(Q[i, j] * X[j] for j in range(N))
-        res.append(AX + AX.T + coupling + P[i] + XSX)
-        scale = max(scale, np.abs(AX).max(), np.abs(P[i]).max(), np.abs(XSX).max())
-    return res, max(float(np.abs(r).max()) for r in res) / scale
+    A, S, P, X = (np.asarray(v, dtype=float) for v in (A, S, P, X))  # stacks (N, n, n)
+    AX = A.transpose(0, 2, 1) @ X
+    XSX = X @ S @ X
+    res = AX + AX.transpose(0, 2, 1) + np.einsum("ij,jkl->ikl", np.asarray(Q, dtype=float), X) + P + XSX
+    scale = max(float(np.abs(AX).max()), float(np.abs(P).max()), float(np.abs(XSX).max()), 1e-300)
+    return list(res), float(np.abs(res).max()) / scale
 
 
 class NewtonResult(NamedTuple):
@@ -262,24 +258,26 @@ def newton(A, S, P, Q, X0, rtol: float = RTOL, max_steps: int = MAX_STEPS) -> Ne
     1.0
     """
     Qa = np.asarray(Q, dtype=float)
-    N = len(A)
+    A, S, P = (np.asarray(v, dtype=float) for v in (A, S, P))  # stacks (N, n, n)
     X = [np.asarray(x, dtype=float) for x in X0]
 
     def step(X):
-        F = [A[i] + S[i] @ X[i] for i in range(N)]
+        Xs = np.asarray(X)
         with np.errstate(all="ignore"):
-            Xn = coupled_lyapunov(F, Qa, [X[i] @ S[i] @ X[i] - P[i] for i in range(N)])
-        if not all(np.isfinite(x).all() for x in Xn):
+            Xn = coupled_lyapunov(A + S @ Xs, Qa, Xs @ S @ Xs - P)
+        if not np.isfinite(Xn).all():
             raise FloatingPointError("non-finite iterate")
         return Xn, coupled_residual(A, S, P, Qa, Xn)[1]
 
-    best, residual, X_best = np.inf, np.inf, None
+    best, residual, X_best, warm, stalled = np.inf, np.inf, None, False, 0
     try:
         for steps in range(1, max_steps + 1):
             X, residual = step(X)
             if residual <= rtol:
                 break
-            if steps > 8 and residual > 0.5 * best:
+            warm = warm or (steps == 1 and residual < WARM_RESIDUAL)
+            stalled = stalled + 1 if residual > 0.5 * best else 0  # steps in a row that did not halve the best residual
+            if (stalled >= 2 and steps >= 3) if warm else (stalled and steps > PATIENCE):
                 if best > max(rtol, STALL_RTOL):
                     return NewtonResult(None, steps, residual, float("nan"), f"no convergence (residual {residual:.1e})")
                 X, residual = X_best, best  # stalled at the floor of rounding, below STALL_RTOL
@@ -334,6 +332,7 @@ def stabilizing_lqr(A, B, R, P, Q, sweeps: int = 200, rtol: float = RTOL) -> New
     N, n = len(A), A[0].shape[0]
     S = [-B[i] @ np.linalg.solve(R[i], B[i].T) for i in range(N)]
     X = [np.zeros((n, n)) for _ in range(N)]
+    best, since = np.inf, 0  # the lowest abscissa so far, and the sweeps since it last fell by SWEEP_PROGRESS
     for sweep in range(sweeps):
         new = []
         for i in range(N):
@@ -344,8 +343,15 @@ def stabilizing_lqr(A, B, R, P, Q, sweeps: int = 200, rtol: float = RTOL) -> New
             except (np.linalg.LinAlgError, ValueError) as exc:
                 return NewtonResult(None, sweep, float("nan"), float("nan"), f"mode {i + 1}: regulator Riccati equation has no stabilizing solution ({exc})")
         X = new
-        if mean_square_abscissa([A[i] + S[i] @ X[i] for i in range(N)], Qa) < 0:
+        abscissa = mean_square_abscissa([A[i] + S[i] @ X[i] for i in range(N)], Qa)
+        if abscissa < 0:
             return newton(A, S, P, Qa, X, rtol=rtol)
+        if not np.isfinite(best) or abscissa < best - SWEEP_PROGRESS[0] * abs(best):
+            best, since = abscissa, 0
+        else:
+            since += 1
+            if since >= SWEEP_PROGRESS[1]:
+                return NewtonResult(None, sweep + 1, float("nan"), float("nan"), f"no mean-square stabilizing gain: the mean-square abscissa stopped falling at {best:.3g} after {sweep + 1} sweeps")
     return NewtonResult(None, sweeps, float("nan"), float("nan"), f"no mean-square stabilizing gain after {sweeps} sweeps")
 
 
