@@ -73,6 +73,9 @@ def main(argv=None) -> int:
         parser.error("--repeat: at least 1")
     before = checkout(args.before, args.cache)
     now = _git("rev-parse", "HEAD")
+    dirty = bool(_git("status", "--porcelain", "--untracked-files=no"))
+    if dirty:
+        print("warning: the working tree has uncommitted changes; 'now' is the tree, not its commit", flush=True)
     walls: dict[str, list[float]] = {"before": [], "now": []}
     load = os.getloadavg()
     for k in range(args.repeat):
@@ -82,7 +85,7 @@ def main(argv=None) -> int:
     medians = {name: statistics.median(v) for name, v in walls.items()}
     table = {
         "before": {"commit": _git("rev-parse", args.before), "wall (s)": walls["before"], "median (s)": medians["before"]},
-        "now": {"commit": now, "wall (s)": walls["now"], "median (s)": medians["now"]},
+        "now": {"commit": now, "uncommitted changes": dirty, "wall (s)": walls["now"], "median (s)": medians["now"]},
         "ratio of the medians (now / before)": round(medians["now"] / medians["before"], 3),
         "pairwise ratios (now / before)": [round(b / a, 3) for a, b in zip(walls["before"], walls["now"])],
         "load_average_start": load,

@@ -36,6 +36,7 @@ Exit status
 from __future__ import annotations
 
 import argparse
+import gc
 import io
 import json
 import os
@@ -132,8 +133,9 @@ class _Progress:
 
 def _compute_results(params, command: str, echo: bool = True, **levels) -> tuple[dict, dict]:
     """:func:`replication.pipeline.replicate` (``levels``: its design levels), its stages echoed and named in a failure's report."""
-    from .pipeline import replicate
+    from .pipeline import replicate  # and with it the numerical libraries
 
+    gc.freeze()  # what is loaded now lives to the end: the collections stop traversing it (0.3 s of a run, measured), in the worker too
     with failure_context(f"{command}, in its first stage", _advice(params)) as context:
         return replicate(params, progress=_Progress(context, command, echo), stage=lambda name: context.update(stage=f"{command}, {name}"), **levels)
 

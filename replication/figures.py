@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import functools
 import io
+import re
 from pathlib import Path
 
 import matplotlib
@@ -45,6 +46,7 @@ __all__ = [
     "BOOK_WIDTH",
     "MIN_FONT",
     "SCENARIO_METRICS",
+    "sequential_svg_ids",
     "fig1a",
     "fig1b_1c",
     "poles_figure",
@@ -460,6 +462,30 @@ def sweep_figure(result: dict):
     return fig
 
 
+_HASHED_ID = re.compile(rb'id="([a-z][0-9a-f]{10})"')
+
+
+def sequential_svg_ids(svg: bytes) -> bytes:
+    """``svg`` with matplotlib's hashed element ids (``p87eb7df8ea``) renumbered in order of appearance (``p0000000001``).
+
+    Matplotlib names a clip path or a marker by a hash of its coordinates, whose last bits
+    follow the CPU's arithmetic (the BLAS kernels of the transforms): the same figure drawn on
+    two machines differed in its ids alone (measured). The numbers in order of appearance are
+    the same wherever the drawing is.
+
+    Example
+    -------
+    >>> sequential_svg_ids(b'<clipPath id="p87eb7df8ea"/><g clip-path="url(#p87eb7df8ea)"/>')
+    b'<clipPath id="p0000000001"/><g clip-path="url(#p0000000001)"/>'
+    """
+    names: dict[bytes, bytes] = {}
+    for m in _HASHED_ID.finditer(svg):
+        names.setdefault(m[1], m[1][:1] + b"%010d" % (len(names) + 1))
+    if not names:
+        return svg
+    return re.sub(rb"\b(" + b"|".join(map(re.escape, names)) + rb")\b", lambda m: names[m[1]], svg)
+
+
 @_styled
 def save(fig, path_stem: Path) -> list[Path]:
     """Save ``fig`` as ``.png`` and ``.svg`` with no date or software metadata, each file written as one step; close it.
@@ -474,7 +500,8 @@ def save(fig, path_stem: Path) -> list[Path]:
     for ext, meta in ((".png", {"Software": None}), (".svg", {"Date": None, "Creator": None})):
         buffer = io.BytesIO()
         fig.savefig(buffer, format=ext[1:], metadata=meta)
-        out.append(write_atomic(path_stem.with_suffix(ext), buffer.getvalue()))
+        data = buffer.getvalue()
+        out.append(write_atomic(path_stem.with_suffix(ext), sequential_svg_ids(data) if ext == ".svg" else data))
     plt.close(fig)
     return out
 

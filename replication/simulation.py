@@ -16,6 +16,7 @@ exact for the frozen (constant) phases, second order (midpoint, with
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -34,7 +35,11 @@ __all__ = [
     "elevon_trim",
     "mode_system",
     "step_maps",
+    "taylor_degree",
     "expm_stack",
+    "homogeneous",
+    "compose",
+    "window_maps",
     "affine_orbit",
     "simulate",
     "metrics",
@@ -154,17 +159,40 @@ def step_maps(A: np.ndarray, f: np.ndarray, h: float) -> tuple[np.ndarray, np.nd
 
 
 EXPM_TAYLOR = 18
-"""Degree of the Taylor polynomial of :func:`expm_stack` after scaling to a norm of at most 1/2: its
-remainder is below ``0.5^19 / 19! ~ 2e-23``, far below rounding."""
+"""Largest degree of the Taylor polynomial of :func:`expm_stack`, after scaling to a norm of at most 1/2."""
+
+EXPM_REMAINDER = 0.5 ** (EXPM_TAYLOR + 1) / math.factorial(EXPM_TAYLOR + 1)
+"""Bound on the Taylor remainder of :func:`expm_stack` (``0.5^19 / 19! ~ 2e-23``, far below rounding): the degree
+is the smallest at which ``theta^(m+1) / (m+1)!`` is below it, ``theta`` the stack's scaled 1-norm."""
+
+
+def taylor_degree(theta: float) -> int:
+    """The smallest Taylor degree ``m <= EXPM_TAYLOR`` with ``theta^(m+1) / (m+1)! <= EXPM_REMAINDER``.
+
+    A function of the 1-norm ``theta`` alone, so the degree (and with it every rounding of
+    :func:`expm_stack`) is determined by the data. The substeps of the deployment window have
+    norms of about 1e-2: degree 8 instead of 18.
+
+    Example
+    -------
+    >>> taylor_degree(0.5), taylor_degree(1e-2), taylor_degree(0.0)
+    (18, 8, 0)
+    """
+    term, m = 1.0, 0
+    while m < EXPM_TAYLOR and term * theta / (m + 1) > EXPM_REMAINDER:
+        m += 1
+        term *= theta / m
+    return m
 
 
 def expm_stack(M: np.ndarray) -> np.ndarray:
     """``expm`` of every matrix of a stack ``(k, n, n)``: scaling and squaring with a Taylor polynomial, vectorized.
 
     One scaling ``2^-s`` for the whole stack (``s`` from its largest 1-norm, so that every scaled
-    matrix has a norm of at most 1/2), :data:`EXPM_TAYLOR` terms by Horner's rule, then ``s``
-    squarings: the same operations on every matrix, so the maps are a deterministic function of
-    the data (scipy's ``expm`` one call at a time cost 70 % of the simulations, measured).
+    matrix has a norm ``theta`` of at most 1/2), the Taylor polynomial of degree
+    :func:`taylor_degree` of ``theta`` by Horner's rule, then ``s`` squarings: the same
+    operations on every matrix, so the maps are a deterministic function of the data (scipy's
+    ``expm`` one call at a time cost 70 % of the simulations, measured).
 
     Example
     -------
@@ -177,13 +205,62 @@ def expm_stack(M: np.ndarray) -> np.ndarray:
     norm = float(np.max(np.abs(M).sum(axis=-2))) if M.size else 0.0
     s = max(0, int(np.ceil(np.log2(norm / 0.5)))) if norm > 0.5 else 0
     X = M / 2.0**s
+    degree = taylor_degree(norm / 2.0**s)
     eye = np.broadcast_to(np.eye(M.shape[-1]), M.shape)
-    E = eye + X / EXPM_TAYLOR
-    for k in range(EXPM_TAYLOR - 1, 0, -1):
+    E = eye + X / degree if degree else np.array(eye)
+    for k in range(degree - 1, 0, -1):
         E = eye + (X @ E) / k
     for _ in range(s):
         E = E @ E
     return E
+
+
+def homogeneous(Phi: np.ndarray, gam: np.ndarray) -> np.ndarray:
+    """The map ``x -> Phi x + gam`` acting on ``[x; 1]``: ``[[Phi, gam], [0, 1]]`` (stacks too)."""
+    n = Phi.shape[-1]
+    E = np.zeros(Phi.shape[:-2] + (n + 1, n + 1))
+    E[..., :n, :n], E[..., :n, n], E[..., n, n] = Phi, gam, 1.0
+    return E
+
+
+def compose(E: np.ndarray) -> np.ndarray:
+    """The product ``E_{m-1} ... E_1 E_0`` of the maps ``E[..., j, :, :]`` applied in the order ``j = 0, 1, ...``.
+
+    By pairwise products (``log2 m`` stacked products instead of ``m`` one by one); a fixed
+    order, so the product is a deterministic function of the maps.
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> E = np.random.default_rng(0).normal(size=(5, 3, 3))
+    >>> bool(np.allclose(compose(E), E[4] @ E[3] @ E[2] @ E[1] @ E[0], rtol=1e-13))
+    True
+    """
+    while E.shape[-3] > 1:
+        m = E.shape[-3]
+        even = m - m % 2
+        pairs = E[..., 1:even:2, :, :] @ E[..., 0:even:2, :, :]
+        E = np.concatenate([pairs, E[..., even:, :, :]], axis=-3) if m % 2 else pairs
+    return E[..., 0, :, :]
+
+
+def window_maps(params: Parameters, f, o, K1, K2, starts, t_deploy: float, duration: float, step: float = STEP) -> np.ndarray:
+    """Homogeneous maps (:func:`homogeneous`) of the steps ``[t, t + step]``, ``t`` in ``starts``, inside the deployment window.
+
+    Each is the composition (:func:`compose`) of :data:`WINDOW_SUBSTEPS` exact substeps of the
+    closed loop frozen at its midpoint fraction (:func:`mode_system`): the integrator of
+    :func:`simulate` and of the random-deployment study (``replication.montecarlo``).
+
+    Returns
+    -------
+    (len(starts), 5, 5) array
+    """
+    h = step / WINDOW_SUBSTEPS
+    mids = (np.asarray(starts, dtype=float)[:, None] + (np.arange(WINDOW_SUBSTEPS) + 0.5) * h).ravel()
+    if not mids.size:
+        return np.zeros((0, 5, 5))
+    E = homogeneous(*step_maps(*mode_system(params, f, o, K1, K2, deployment_fraction(mids, t_deploy, duration)), h))
+    return compose(E.reshape(-1, WINDOW_SUBSTEPS, 5, 5))
 
 
 ORBIT_BLOCK = 128
@@ -271,32 +348,23 @@ def simulate(params: Parameters, gains: dict, duration: float | None = None, t_e
     t = np.arange(nsteps + 1) * step
     x = np.empty((nsteps + 1, 4))
     x[0] = initial_state(params)
-    # frozen phases: one exact map each; the deployment window: midpoint substep maps
+    # frozen phases: one exact map each; the deployment window: one composed map per step
     maps = {s: step_maps(*mode_system(params, f, o, K1, K2, s), step) for s in (0.0, 1.0)}
     s_mid = deployment_fraction(t[:-1] + step / 2, td, T)
     k_window = np.flatnonzero((s_mid > 0.0) & (s_mid < 1.0))
-    h = step / WINDOW_SUBSTEPS
-    mids = (t[k_window][:, None] + (np.arange(WINDOW_SUBSTEPS) + 0.5) * h).ravel()
-    fractions = deployment_fraction(mids, td, T)
-    if fractions.size:  # every substep's map at once
-        Phis, gams = step_maps(*mode_system(params, f, o, K1, K2, fractions), h)
-        window = list(zip(Phis, gams))
-    else:
-        window = []
+    W = window_maps(params, f, o, K1, K2, t[k_window], td, T, step)
+    Phis, gams = W[:, :4, :4], W[:, :4, 4]
     phase = np.where(s_mid >= 1.0, 1, 0)  # per step: 0 folded, 1 open (frozen), 2 in the window
     phase[k_window] = 2
     cuts = np.flatnonzero(np.diff(phase)) + 1
-    j = 0  # the window's next substep
+    j = 0  # the window's next step
     for a, b in zip(np.r_[0, cuts], np.r_[cuts, nsteps]) if nsteps else ():
         if phase[a] < 2:
             x[a + 1 : b + 1] = affine_orbit(*maps[float(phase[a])], x[a], int(b - a))
             continue
         for k in range(a, b):
-            xk = x[k]
-            for Phi, gam in window[j : j + WINDOW_SUBSTEPS]:
-                xk = Phi @ xk + gam
-            x[k + 1] = xk
-            j += WINDOW_SUBSTEPS
+            x[k + 1] = Phis[j] @ x[k] + gams[j]
+            j += 1
     s_all = deployment_fraction(t, td, T)
     r = params.reading
     if r.first_state == "alpha":

@@ -95,3 +95,28 @@ def test_the_books_figures_fit_its_width_with_readable_text():
         assert width <= figures.BOOK_WIDTH + 1e-9, f"{name}: {width} in wide"
         assert _smallest_text(fig) >= figures.MIN_FONT, f"{name}: text of {_smallest_text(fig)} pt"
         plt.close(fig)
+
+
+def test_svg_ids_do_not_depend_on_the_hashes_of_the_coordinates(tmp_path):
+    """A figure's SVG names its clip paths and markers in order of appearance: ids hashed from other
+    coordinates (another CPU's last bits) give the same file, and every reference resolves."""
+    import re
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from replication import figures
+    from replication.parameters import default_parameters
+
+    figures.save(figures.fig1a(default_parameters()), tmp_path / "fig1a")
+    svg = (tmp_path / "fig1a.svg").read_bytes()
+    ids = re.findall(rb'id="([^"]+)"', svg)
+    refs = set(re.findall(rb"url\(#([^)]+)\)", svg)) | set(re.findall(rb'href="#([^"]+)"', svg))
+    assert refs and refs <= set(ids)
+    hashed = [i for i in ids if re.fullmatch(rb"[a-z][0-9a-f]{10}", i)]
+    assert hashed and all(i[1:] == b"%010d" % (k + 1) for k, i in enumerate(hashed))
+    # the ids another machine's hashes would give: renamed consistently, the same file again
+    other = {i: i[:1] + b"%010x" % (0xABCDEF0123 - k) for k, i in enumerate(hashed)}
+    renamed = re.sub(rb"\b(" + b"|".join(map(re.escape, other)) + rb")\b", lambda m: other[m[1]], svg)
+    assert renamed != svg
+    assert figures.sequential_svg_ids(renamed) == svg

@@ -3,10 +3,29 @@
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
+from scipy.linalg import expm
 
 from replication import published
 from replication.augmentation import augmented_plants
-from replication.simulation import affine_orbit, deployment_fraction, elevon_trim, exogenous_input, initial_state, metrics, simulate
+from replication.simulation import (
+    EXPM_REMAINDER,
+    EXPM_TAYLOR,
+    WINDOW_SUBSTEPS,
+    affine_orbit,
+    compose,
+    deployment_fraction,
+    elevon_trim,
+    exogenous_input,
+    expm_stack,
+    homogeneous,
+    initial_state,
+    metrics,
+    mode_system,
+    simulate,
+    step_maps,
+    taylor_degree,
+    window_maps,
+)
 
 
 @pytest.mark.parametrize("count, block", [(1, 128), (127, 128), (128, 128), (129, 128), (1000, 7), (5, 1)])
@@ -25,6 +44,69 @@ def test_affine_orbit_is_the_step_by_step_recurrence(count, block):
         assert got.shape == (count, 4)
         scale = np.abs(np.asarray(expected)).max()
         assert np.abs(got - np.asarray(expected)).max() <= 1e-11 * scale
+
+
+def test_taylor_degree_is_the_smallest_that_meets_the_remainder():
+    """For every scaled norm in [0, 1/2] the degree's remainder term is below EXPM_REMAINDER and the degree below it is not."""
+    from math import factorial
+
+    for theta in np.r_[0.0, np.geomspace(1e-12, 0.5, 200)]:
+        m = taylor_degree(theta)
+        assert m <= EXPM_TAYLOR
+        assert theta ** (m + 1) / factorial(m + 1) <= EXPM_REMAINDER * (1 + 1e-12)
+        if m > 0:
+            assert theta**m / factorial(m) > EXPM_REMAINDER
+
+
+@pytest.mark.parametrize("scale", [1e-6, 1e-2, 0.4, 3.0, 20.0])
+def test_expm_stack_is_scipys_expm(scale):
+    """Seeded stacks with norms from far below to far above the scaling threshold: the same exponentials as scipy's expm.
+
+    To 1e-13 relative to the largest entry (the steps of the simulation have norms below 1; the
+    conditioning of the exponential grows with the norm: at 200, the two agree to 3e-12).
+    """
+    M = np.random.default_rng(int(scale * 1e6) % 2**32).standard_normal((6, 5, 5)) * scale / 5
+    got = expm_stack(M)
+    for g, m in zip(got, M):
+        ref = expm(m)
+        assert np.abs(g - ref).max() <= 1e-13 * max(1.0, np.abs(ref).max())
+
+
+@pytest.mark.parametrize("m", range(1, 10))
+def test_compose_is_the_product_in_the_order_applied(m):
+    E = np.random.default_rng(m).standard_normal((2, m, 3, 3))
+    got = compose(E)
+    for b in range(2):
+        ref = np.eye(3)
+        for j in range(m):
+            ref = E[b, j] @ ref
+        assert np.abs(got[b] - ref).max() <= 1e-12 * np.abs(ref).max()
+
+
+def test_window_maps_are_the_substeps_applied_one_by_one(params):
+    """Each step map of the deployment window is its WINDOW_SUBSTEPS midpoint substeps, applied in order (scipy's expm)."""
+    gains = {m: np.array(published.PRINTED_GAINS["MJC"][m]).reshape(1, 4) for m in ("folded", "open")}
+    f, o = _full(params)
+    starts = params.t_deploy + np.array([0.0, 0.031, params.duration - 1e-3])
+    W = window_maps(params, f, o, gains["folded"], gains["open"], starts, params.t_deploy, params.duration)
+    h = 1e-3 / WINDOW_SUBSTEPS
+    for w, t0 in zip(W, starts):
+        ref = np.eye(5)
+        for j in range(WINDOW_SUBSTEPS):
+            s = deployment_fraction(t0 + (j + 0.5) * h, params.t_deploy, params.duration)
+            A, g = mode_system(params, f, o, gains["folded"], gains["open"], float(s))
+            M = np.zeros((5, 5))
+            M[:4, :4], M[:4, 4] = A, g
+            ref = expm(M * h) @ ref
+        assert np.abs(w - ref).max() <= 1e-13 * np.abs(ref).max()
+    Phi, gam = step_maps(*mode_system(params, f, o, gains["folded"], gains["open"], 1.0), 1e-3)
+    assert np.array_equal(homogeneous(Phi, gam)[:4], np.c_[Phi, gam])
+
+
+def _full(params):
+    from replication.augmentation import augmented_plant
+
+    return tuple(augmented_plant(params, mode, full_exogenous=True) for mode in ("folded", "open"))
 
 
 def test_simulation_matches_radau(params):

@@ -9,7 +9,7 @@ from ..augmentation import DEG, AugmentedPlant, augmented_plant
 from ..errors import ConfigError
 from ..parameters import MODES, Parameters
 from ..simulation import STEP as SIMULATION_STEP
-from ..simulation import WINDOW_SUBSTEPS, deployment_fraction, elevon_trim, initial_state, mode_system, step_maps
+from ..simulation import deployment_fraction, elevon_trim, homogeneous, initial_state, mode_system, step_maps, window_maps
 from .inputs import check_count, check_positive, check_rng
 
 __all__ = ["QUANTILES", "random_deployment"]
@@ -28,32 +28,15 @@ def _deployment_maps(params: Parameters, f: AugmentedPlant, o: AugmentedPlant, K
     a deployment at 5 s reproduces it.
     """
     STEP = SIMULATION_STEP  # noqa: N806 (the grid of replication.simulation)
-
-    def augmented(Phi, g):  # the map of [x; 1]
-        M = np.zeros(Phi.shape[:-2] + (5, 5))
-        M[..., :4, :4], M[..., :4, 4], M[..., 4, 4] = Phi, g, 1.0
-        return M
-
     n = int(round(window / STEP))
     s_mid = deployment_fraction((np.arange(n) + 0.5) * STEP, 0.0, duration)
-    frozen = augmented(*step_maps(*mode_system(params, f, o, K1, K2, 1.0), STEP))
-    h = STEP / WINDOW_SUBSTEPS
+    maps = np.broadcast_to(homogeneous(*step_maps(*mode_system(params, f, o, K1, K2, 1.0), STEP)), (n, 5, 5)).copy()
     inside = np.flatnonzero(s_mid < 1.0)
-    substeps = (inside[:, None] * STEP + (np.arange(WINDOW_SUBSTEPS) + 0.5) * h).ravel()
-    fractions = deployment_fraction(substeps, 0.0, duration)
-    window = augmented(*step_maps(*mode_system(params, f, o, K1, K2, fractions), h)) if fractions.size else np.zeros((0, 5, 5))
-    first = {int(k): i * WINDOW_SUBSTEPS for i, k in enumerate(inside)}
+    maps[inside] = window_maps(params, f, o, K1, K2, inside * STEP, 0.0, duration)
     Psi = np.empty((n + 1, 5, 5))
     Psi[0] = np.eye(5)
     for k in range(n):
-        j0 = first.get(k)
-        if j0 is None:
-            step_map = frozen
-        else:
-            step_map = np.eye(5)
-            for M in window[j0 : j0 + WINDOW_SUBSTEPS]:
-                step_map = M @ step_map
-        Psi[k + 1] = step_map @ Psi[k]
+        Psi[k + 1] = maps[k] @ Psi[k]
     return Psi
 
 
