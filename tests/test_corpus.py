@@ -121,3 +121,23 @@ def test_a_zero_optimum_is_a_result(index):
     assert truth == (0.0, 0.0)
     o = optimal_level(system, lmi6=False)
     assert o.gamma_lower == 0.0 and o.gamma == 0.0, name
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [1, 28])
+def test_stiff_problems_are_bracketed_to_rtol_around_the_reference(seed):
+    """Two stiff problems whose bracket once stopped short (a lower proof skipped at every level where
+    Newton's method had converged, a solution that does not make the level achievable): bracketed to
+    1e-4, around the optimum of the independent Riccati bisection (replication.validation.reference)."""
+    from replication.mjls import WideBracketWarning, synthesize
+    from replication.validation.reference import optimum
+
+    modes, _, kind = stiff_modes(seed)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", WideBracketWarning)
+        s = synthesize(stiff_system(seed))
+    assert s.gamma / s.gamma_lower - 1 <= 1e-4
+    truths = [optimum(*m[:5]) for m in (modes[:1] if kind != "decoupled modes" else modes)]
+    assert all(t.status == "regular" for t in truths)
+    low, high = max(t.lower for t in truths), max(t.upper for t in truths)
+    assert s.gamma_lower <= high and low <= s.gamma

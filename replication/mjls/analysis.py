@@ -314,8 +314,6 @@ def _general_level(system: JumpSystem, K: list, rtol: float, strict: bool) -> Le
     frequency_first = system.N == 1 and system.n > FREQUENCY_FIRST_STATES
 
     def lower(g):
-        if frame is not None and frame.reaches(g):  # achievable in floating point: no proof to look for
-            return None
         proof = None if quotient is None else prove_lower_on_quotient(quotient, family, g)  # unobservable modes of the closed loop: the full dual is degenerate
         if proof is None and frequency_first:
             proof = by_frequency(g)

@@ -249,15 +249,6 @@ class Frame(NamedTuple):
         """The solution at the level closest to ``g``."""
         return min(self.solutions, key=lambda s: abs(np.log(s[0] / g)) if np.isfinite(s[0]) else np.inf)[1]
 
-    def reaches(self, g: float) -> bool:
-        """Whether Newton's method converged at a level at or below ``g`` (a stabilizing solution of the
-        Riccati equations there, to rounding), so that ``g`` is achievable in floating point.
-
-        A guide for the search only: no lower proof at ``g`` is attempted then (none can pass if that
-        solution is right), and nothing is claimed from it.
-        """
-        return any(level <= g for level, _ in self.solutions)
-
     def above(self, g: float, k: int = 2) -> list[tuple[np.ndarray, list]]:
         """Solutions at the ``k`` lowest levels above ``g`` as ``(T, X_s)`` pairs, for :func:`~replication.numerics.adjoint.adjoint_farkas`.
 

@@ -543,8 +543,6 @@ def _mode_dependent_route(system: JumpSystem, rtol: float, lmi6: bool, strict: b
         return prove_upper_by_newton(frame, g, certify) or (lifted.upper(g) if lifted is not None else None) or prove_upper_by_lmi(raw, family, g, coordinates(raw, near(g)))
 
     def lower(g):
-        if frame is not None and frame.reaches(g):  # achievable in floating point: no proof to look for
-            return None
         proof = None if quotient is None else prove_lower_on_quotient(quotient, family, g, lifted.above(g), lifted.near(g))  # stable unobservable modes: the full dual is degenerate
         return proof if proof is not None else prove_lower(raw, family, g, coordinates(raw, near(g)), solutions=() if frame is None else frame.above(g))
 
