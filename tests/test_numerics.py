@@ -224,3 +224,32 @@ def test_a_warm_start_below_the_level_fails_in_a_few_steps():
     assert above.X is not None
     below = newton(A, [np.eye(1) / 0.9999**2], P, Q, start.X)
     assert below.X is None and below.steps <= 4
+
+
+@pytest.mark.parametrize("seed", [3, 11, 122])
+def test_the_two_forms_of_the_farkas_sdp_have_one_optimum_and_checkable_candidates(seed):
+    """farkas_dual posed directly and through its Lagrange dual (FARKAS_FORMS): the same optimum t, by strong
+    duality, to the solver's accuracy; at a level far below the optimum both candidates pass the exact check."""
+    from replication.mjls.corpus import random_system
+    from replication.numerics.candidates import FARKAS_FORMS, farkas_dual
+    from replication.numerics.certificates import lower_proof, mode_dependent
+
+    system = random_system(seed)
+    raw = [(m.A, m.B, m.G, m.C, m.D) for m in system.modes]
+    family = mode_dependent(system.Q)
+    scale = max(np.linalg.norm(m.G, 2) * np.linalg.norm(m.C, 2) for m in system.modes)
+    for g in (1e-3 * scale, 1e-1 * scale):
+        found = {form: farkas_dual(raw, family, g, None, form) for form in FARKAS_FORMS}
+        (Za, ta), (Zb, tb) = found.values()
+        assert abs(ta - tb) <= 1e-6 * max(1.0, abs(ta))
+        if g == 1e-3 * scale:
+            assert ta > 0 and all(lower_proof(raw, family, g, Z, form) is not None for form, (Z, _) in found.items())
+
+
+def test_farkas_dual_names_an_unknown_form():
+    from replication.numerics.candidates import farkas_dual
+    from replication.numerics.certificates import mode_dependent
+
+    mode = (np.array([[-1.0]]), np.array([[0.0]]), np.array([[1.0]]), np.array([[1.0], [0.0]]), np.array([[0.0], [1.0]]))
+    with pytest.raises(ValueError, match="form"):
+        farkas_dual([mode], mode_dependent(np.zeros((1, 1))), 0.5, None, "primal")

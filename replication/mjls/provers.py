@@ -88,15 +88,24 @@ def _dual_size(modes, family) -> int:
     return sum(n + m[2].shape[1] + m[3].shape[0] + n * len(family.couplings[i]) for i, m in enumerate(modes))
 
 
-def prove_lower(raw, family, g: float, coords, lmi_modes=None, gains=None, solutions=()) -> cert.LowerProof | None:
+NEAR_FORMS = ("direct",)
+"""The forms of the Farkas SDP (:data:`~replication.numerics.candidates.FARKAS_FORMS`) that :func:`prove_lower` tries by
+default, near an optimum: the direct one alone. The Lagrangian form is faster, but near an optimum Clarabel often
+returns it only ``AlmostSolved`` (measured on corpus seeds 163 and 274: 48 of 54 and 57 of 60 solves), so trying it
+first there cost more than it saved; far above the optimum, where the engine asks whether any level is in reach
+(:mod:`replication.mjls.synthesis`), both forms are tried, the Lagrangian first (corpus seed 122: 2.3 s against 5.2 s)."""
+
+
+def prove_lower(raw, family, g: float, coords, lmi_modes=None, gains=None, solutions=(), forms=NEAR_FORMS) -> cert.LowerProof | None:
     """A lower proof at ``g``: the dual SDP's candidate checked exactly, trying each coordinate system.
 
     ``lmi_modes`` are the modes as the LMIs see them (the closed loop for an analysis family,
     with ``gains``); by default ``raw``. If Clarabel's candidates suggest infeasibility but none
-    passes the exact check (its accuracy, about 1e-9, is not enough for stiff problems), each
-    candidate whose dual optimum exceeds the solver's accuracy
-    (:data:`~replication.numerics.candidates.CENTER_MIN_MARGIN`) is moved to the center of the dual
-    set in double precision, in its own coordinates
+    passes the exact check (its accuracy, about 1e-9, is not enough for stiff problems), and its
+    dual optimum exceeds the solver's accuracy
+    (:data:`~replication.numerics.candidates.CENTER_MIN_MARGIN`), the SDP is solved in its other
+    form if ``forms`` has another (:data:`NEAR_FORMS` by default), and the last such candidate is
+    moved to the center of the dual set in double precision, in its own coordinates
     (:func:`~replication.numerics.candidates.centered_farkas`); then, only if asked for
     (:func:`replication.sdp.multiprecision_available`), the multiprecision solver
     (:data:`replication.sdp.MULTIPRECISION`) is tried once,
@@ -111,20 +120,26 @@ def prove_lower(raw, family, g: float, coords, lmi_modes=None, gains=None, solut
                     return proof
     suggested = None
     for T in coords:
-        try:
-            Z, margin = farkas_dual(modes, family, g, T)
-        except (SolverFailure, np.linalg.LinAlgError):
-            continue
-        if Z is not None:
+        beyond = None  # the last candidate that suggests infeasibility beyond the solver's accuracy
+        for form in forms:
+            try:
+                Z, margin = farkas_dual(modes, family, g, T, form)
+            except (SolverFailure, np.linalg.LinAlgError):
+                continue  # the other form
+            if Z is None:
+                break  # the SDP's optimum says g is in reach (the forms share it)
             proof = cert.lower_proof(raw, family, g, Z, "dual SDP (Clarabel)", T, gains)
             if proof is not None:
                 return proof
-            centered = centered_farkas(modes, family, g, Z, T) if margin >= CENTER_MIN_MARGIN else None  # the same point moved to the center of the dual set
-            if centered is not None:
-                proof = cert.lower_proof(raw, family, g, centered, "dual SDP (Clarabel), centered by Newton's method on the barrier", T, gains)
-                if proof is not None:
-                    return proof
             suggested = T if suggested is None else suggested
+            if margin < CENTER_MIN_MARGIN:
+                break  # nothing beyond the solver's accuracy: no other form, no centering
+            beyond = Z
+        centered = None if beyond is None else centered_farkas(modes, family, g, beyond, T)  # the point moved to the center of the dual set
+        if centered is not None:
+            proof = cert.lower_proof(raw, family, g, centered, "dual SDP (Clarabel), centered by Newton's method on the barrier", T, gains)
+            if proof is not None:
+                return proof
     if suggested is not None and multiprecision_available() and _dual_size(modes, family) <= MULTIPRECISION_SIZE:
         try:
             Z = farkas_candidate(modes, family, g, suggested, solvers=(MULTIPRECISION,))

@@ -21,7 +21,7 @@ import numpy as np
 from ..augmentation import AugmentedPlant
 from ..errors import ConfigError, InfeasibleError, SolverFailure
 from ..numerics import certificates as cert
-from ..numerics.candidates import preconditioner, yw_candidate
+from ..numerics.candidates import FARKAS_FORMS, preconditioner, yw_candidate
 from ..numerics.center import analytic_center
 from ..numerics.deflation import ANTISTABLE_PROOF, antistable_gains, antistable_level, antistable_lower_proof, cross_term_only
 from ..numerics.newton import NewtonResult, continuation, coupled_lyapunov, newton, stabilizing_lqr
@@ -596,7 +596,7 @@ def _lqr_from_lmi(system: JumpSystem, modes, L, reason: str):
             break
     if proof is None:
         for level in (big, big / 1e2, big / 1e4):
-            lower = prove_lower(raw, family, level, coords)
+            lower = prove_lower(raw, family, level, coords, forms=FARKAS_FORMS)  # far above any optimum: both forms, the faster first
             if lower is not None:
                 err = InfeasibleError(
                     f"system: no mode-dependent linear state feedback reaches the level {level:.3g} ({lower.proof}); whether one stabilizes the system at a higher level is not decided "

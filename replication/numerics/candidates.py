@@ -20,7 +20,7 @@ from ..errors import InfeasibleError, SolverFailure
 from ..sdp import solve
 from .certificates import Family, blocks_of, dual_blocks, exact_modes, lmi_terms, offsets, per_level, reduced, scale_modes, w_free_basis
 
-__all__ = ["preconditioner", "farkas_candidate", "yw_candidate", "centered_farkas", "farkas_dual", "CENTER_MIN_MARGIN", "dual_maps", "DualMaps", "svec", "smat", "svec_pairs"]
+__all__ = ["preconditioner", "farkas_candidate", "yw_candidate", "centered_farkas", "farkas_dual", "FARKAS_FORMS", "CENTER_MIN_MARGIN", "dual_maps", "DualMaps", "svec", "smat", "svec_pairs"]
 
 
 def preconditioner(X: Sequence[np.ndarray]) -> np.ndarray:
@@ -379,8 +379,29 @@ def farkas_candidate(modes, family: Family, gamma: float, T: np.ndarray | None =
     return farkas_dual(modes, family, gamma, T)[0]
 
 
-def farkas_dual(modes, family: Family, gamma: float, T: np.ndarray | None = None) -> tuple[list[np.ndarray] | None, float]:
+def farkas_dual(modes, family: Family, gamma: float, T: np.ndarray | None = None, form: str = "lagrangian") -> tuple[list[np.ndarray] | None, float]:
     """:func:`farkas_candidate`'s dual SDP in Clarabel: the candidate ``Z_i`` (or ``None``) and the dual optimum ``t``.
+
+    ``form`` is how the SDP is given to Clarabel (:data:`FARKAS_FORMS`):
+
+    * ``"lagrangian"``: its Lagrange dual, whose variables are the LMIs' own: minimize ``lambda``
+      subject to ``lambda I - (L_Y(Y) + L_W(W) + mu C0) >= 0`` on each mode's ``Z~_i``
+      coordinates, ``Y_k >= 0``, ``mu >= 0`` and ``sum tr Y_k + mu = 1`` (``C0`` the constant
+      terms of the LMIs). The candidate is the multiplier of its mode cones, which Clarabel
+      returns with the solution, and ``t = lambda*`` by strong duality. The same cones with a
+      tenth as many variables: about a fifth of the time (measured on corpus seed 122: 0.25 s
+      against 1.3 s).
+    * ``"direct"``: the SDP itself, its variables the ``svec`` of the ``Z~_i``. Slower, but its
+      candidate is sometimes the one that passes where the other's is not (corpus seed 86: the
+      Lagrangian form is only ``AlmostSolved`` at the two largest levels and its candidate fails
+      at the third, where this one's passes).
+
+    Raises
+    ------
+    SolverFailure
+        Clarabel returned no optimal solution.
+    ValueError
+        ``form`` is not one of :data:`FARKAS_FORMS`.
 
     ``t`` measures how far the candidate is from the boundary of the dual set, relative to its
     normalization ``sum tr Z_i = 1``: :func:`~replication.mjls.provers.prove_lower` centers a
@@ -395,12 +416,63 @@ def farkas_dual(modes, family: Family, gamma: float, T: np.ndarray | None = None
     >>> Z is not None and t > 0
     True
     """
+    if form not in FARKAS_FORMS:
+        raise ValueError(f"form: {form!r} is not one of {FARKAS_FORMS}")
+    maps = dual_maps(modes, family, gamma, T)
+    return (_farkas_lagrangian if form == "lagrangian" else _farkas_direct)(maps, modes[0][0].shape[0], gamma)
+
+
+FARKAS_FORMS = ("lagrangian", "direct")
+"""The two ways :func:`farkas_dual` poses the Farkas SDP to Clarabel, in the order :func:`~replication.mjls.provers.prove_lower` tries them."""
+
+
+def _farkas_lagrangian(maps: DualMaps, n: int, gamma: float) -> tuple[list[np.ndarray] | None, float]:
+    """:func:`farkas_dual` through the Lagrange dual of the Farkas SDP (``form="lagrangian"``)."""
     import clarabel
     from scipy import sparse
 
-    maps = dual_maps(modes, family, gamma, T)
     K = maps.c.shape[0]
-    n = modes[0][0].shape[0]
+    ny, NY = n * (n + 1) // 2, len(maps.MY)
+    wsizes = [M.shape[1] * M.shape[2] for M in maps.MW]
+    ncol = NY * ny + sum(wsizes) + 2  # svec(Y_k), the shared W, mu, lambda
+    mu, lam = ncol - 2, ncol - 1
+    A = np.zeros((2 + K + NY * ny, ncol))  # rows: sum tr Y_k + mu = 1; mu >= 0; each mode's cone; each Y_k >= 0
+    b = np.zeros(A.shape[0])
+    A[0, : NY * ny] = np.tile(svec(np.eye(n)), NY)
+    A[0, mu], b[0] = 1.0, 1.0
+    A[1, mu] = -1.0
+    for k, M in enumerate(maps.MY):  # lambda I - (L_Y(Y) + L_W(W) + mu C0) >= 0 in the svec coordinates of Z~
+        A[2 : 2 + K, k * ny : (k + 1) * ny] = svec(M)
+    col = NY * ny
+    for M, size in zip(maps.MW, wsizes):
+        A[2 : 2 + K, col : col + size] = M.reshape(K, -1)
+        col += size
+    A[2 : 2 + K, mu] = maps.c
+    A[2 : 2 + K, lam] = -maps.trace
+    A[2 + K :, : NY * ny] = -np.eye(NY * ny)
+    cones = [clarabel.ZeroConeT(1), clarabel.NonnegativeConeT(1)] + [clarabel.PSDTriangleConeT(d) for d in maps.dims] + [clarabel.PSDTriangleConeT(n)] * NY
+    q = np.zeros(ncol)
+    q[lam] = 1.0
+    with interrupt.deferred():
+        solution = _clarabel_solve(sparse.csc_matrix((ncol, ncol)), q, sparse.csc_matrix(A), b, cones, f"Farkas certificate at gamma = {gamma:.8g}")
+    z = np.array(solution.z)
+    t = -float(z[0])  # the multiplier of the normalization: M_Y >= t I and c >= t
+    if not t > 0:
+        return None, t
+    out, start = [], 2
+    for d in maps.dims:
+        k = d * (d + 1) // 2
+        out.append(smat(z[start : start + k], d))
+        start += k
+    return out, t
+
+
+def _farkas_direct(maps: DualMaps, n: int, gamma: float) -> tuple[list[np.ndarray] | None, float]:
+    """:func:`farkas_dual` with the Farkas SDP posed as it is (``form="direct"``)."""
+    import clarabel
+    from scipy import sparse
+
+    K = maps.c.shape[0]
     rows, b, cones = [], [], []
     zero = [np.append(maps.trace, 0.0)] + [np.append(M[:, r, s], 0.0) for M in maps.MW for r in range(M.shape[1]) for s in range(M.shape[2])]
     rows += zero
