@@ -253,14 +253,16 @@ def window_maps(params: Parameters, f, o, K1, K2, starts, t_deploy: float, durat
 
     Returns
     -------
-    (len(starts), 5, 5) array
+    (len(starts), n + 1, n + 1) array
+        ``n`` the number of states of the augmented plant.
     """
+    size = f.A.shape[0] + 1
     h = step / WINDOW_SUBSTEPS
     mids = (np.asarray(starts, dtype=float)[:, None] + (np.arange(WINDOW_SUBSTEPS) + 0.5) * h).ravel()
     if not mids.size:
-        return np.zeros((0, 5, 5))
+        return np.zeros((0, size, size))
     E = homogeneous(*step_maps(*mode_system(params, f, o, K1, K2, deployment_fraction(mids, t_deploy, duration)), h))
-    return compose(E.reshape(-1, WINDOW_SUBSTEPS, 5, 5))
+    return compose(E.reshape(-1, WINDOW_SUBSTEPS, size, size))
 
 
 ORBIT_BLOCK = 128

@@ -379,10 +379,11 @@ def farkas_candidate(modes, family: Family, gamma: float, T: np.ndarray | None =
     return farkas_dual(modes, family, gamma, T)[0]
 
 
-def farkas_dual(modes, family: Family, gamma: float, T: np.ndarray | None = None, form: str = "lagrangian") -> tuple[list[np.ndarray] | None, float]:
+def farkas_dual(modes, family: Family, gamma: float, T: np.ndarray | None = None, form: str = "direct") -> tuple[list[np.ndarray] | None, float]:
     """:func:`farkas_candidate`'s dual SDP in Clarabel: the candidate ``Z_i`` (or ``None``) and the dual optimum ``t``.
 
-    ``form`` is how the SDP is given to Clarabel (:data:`FARKAS_FORMS`):
+    ``form`` is how the SDP is given to Clarabel (:data:`FARKAS_FORMS`; by default the direct one, as
+    :func:`farkas_candidate` states it):
 
     * ``"lagrangian"``: its Lagrange dual, whose variables are the LMIs' own: minimize ``lambda``
       subject to ``lambda I - (L_Y(Y) + L_W(W) + mu C0) >= 0`` on each mode's ``Z~_i``
@@ -423,7 +424,9 @@ def farkas_dual(modes, family: Family, gamma: float, T: np.ndarray | None = None
 
 
 FARKAS_FORMS = ("lagrangian", "direct")
-"""The two ways :func:`farkas_dual` poses the Farkas SDP to Clarabel, in the order :func:`~replication.mjls.provers.prove_lower` tries them."""
+"""The two ways :func:`farkas_dual` poses the Farkas SDP to Clarabel, the faster first: the order in which the search
+for any reachable level of an unstabilized system tries them (:func:`~replication.mjls.provers.prove_lower` near an
+optimum tries :data:`~replication.mjls.provers.NEAR_FORMS`)."""
 
 
 def _farkas_lagrangian(maps: DualMaps, n: int, gamma: float) -> tuple[list[np.ndarray] | None, float]:
@@ -457,14 +460,17 @@ def _farkas_lagrangian(maps: DualMaps, n: int, gamma: float) -> tuple[list[np.nd
         solution = _clarabel_solve(sparse.csc_matrix((ncol, ncol)), q, sparse.csc_matrix(A), b, cones, f"Farkas certificate at gamma = {gamma:.8g}")
     z = np.array(solution.z)
     t = -float(z[0])  # the multiplier of the normalization: M_Y >= t I and c >= t
-    if not t > 0:
-        return None, t
-    out, start = [], 2
-    for d in maps.dims:
+    return (_dual_blocks_of(z[2:], maps.dims) if t > 0 else None), t
+
+
+def _dual_blocks_of(v: np.ndarray, dims) -> list[np.ndarray]:
+    """The matrices ``Z~_i`` of sizes ``dims`` whose :func:`svec` are the consecutive parts of ``v``."""
+    out, start = [], 0
+    for d in dims:
         k = d * (d + 1) // 2
-        out.append(smat(z[start : start + k], d))
+        out.append(smat(v[start : start + k], d))
         start += k
-    return out, t
+    return out
 
 
 def _farkas_direct(maps: DualMaps, n: int, gamma: float) -> tuple[list[np.ndarray] | None, float]:
@@ -504,11 +510,4 @@ def _farkas_direct(maps: DualMaps, n: int, gamma: float) -> tuple[list[np.ndarra
     with interrupt.deferred():
         solution = _clarabel_solve(P, q, A, np.array(b), cones, f"Farkas certificate at gamma = {gamma:.8g}")
     x = np.array(solution.x)
-    if not x[-1] > 0:
-        return None, float(x[-1])
-    out, start = [], 0
-    for d in maps.dims:
-        k = d * (d + 1) // 2
-        out.append(smat(x[start : start + k], d))
-        start += k
-    return out, float(x[-1])
+    return (_dual_blocks_of(x, maps.dims) if x[-1] > 0 else None), float(x[-1])
