@@ -25,7 +25,7 @@ from _results import RESULTS, write_table  # the sibling module (the script's fo
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
-from replication.mjls.corpus import OUTCOMES, evaluate  # noqa: E402
+from replication.mjls.corpus import CLAIMS, OUTCOMES, evaluate  # noqa: E402
 
 OUT = RESULTS / "corpus.json"
 
@@ -42,6 +42,7 @@ def summary(records: list[dict], rtol: float) -> dict:
     return {
         "problems": len(records),
         "counts": {k: counts.get(k, 0) for k in OUTCOMES},
+        "infeasible_claims": {c: sum(r.get("claim") == c for r in records) for c in CLAIMS},
         "solved_fraction": counts.get("solved", 0) / max(len(records) - counts.get("infeasible", 0), 1),
         "bracketed_wider_than_rtol": [{"seed": r["seed"], "width": r["width"]} for r in records if r["outcome"] == "bracketed"],
         "rtol": rtol,

@@ -176,6 +176,7 @@ def corpus_table(table: dict) -> tuple[list[str], list[list]]:
     """
     s = table["summary"]
     rows = [[f"problems {k}", v] for k, v in s["counts"].items()]
+    rows += [[f"of which {claim}", v] for claim, v in s.get("infeasible_claims", {}).items()]
     for key, label in (("solved_fraction", "solved / (all - infeasible)"), ("widest_bracket", "widest proven bracket (rel.)"), ("widest_gains_bracket", "widest bracket of the gains' level (rel.)")):
         if s.get(key) is not None:
             rows.append([label, s[key]])

@@ -11,7 +11,8 @@ seed (:func:`random_system`), so the corpus is the same on every machine.
 outcome: ``solved`` (optimum bracketed to ``rtol``, gains designed, their
 level certified and consistent with the bracket), ``bracketed`` (the same, but
 the proven bracket, returned as proven, is wider than ``rtol``),
-``infeasible`` (a proof that no level in reach is achievable), ``failed`` (the
+``infeasible`` (a proof that no mode-dependent linear state feedback stabilizes the
+system, or only that none reaches a stated, very large level: :data:`CLAIMS`), ``failed`` (the
 engine raised: no number reported) or ``wrong`` (a bracket that the designed
 gains contradict: their certified level below the proven lower bound, or above
 the level they were designed for).
@@ -41,11 +42,26 @@ import warnings
 import numpy as np
 
 from ..errors import InfeasibleError, SolverFailure
+from ..numerics.certificates import LowerProof
 from .bracket import WideBracketWarning
 from .synthesis import lmi6_estimate, synthesize
 from .system import JumpSystem
 
-__all__ = ["OUTCOMES", "RATE_QUANTUM", "generator", "random_system", "evaluate", "similarity", "similarity_system", "stiff_modes", "stiff_system", "special_problems", "feedthrough_problem"]
+__all__ = [
+    "OUTCOMES",
+    "CLAIMS",
+    "infeasibility_claim",
+    "RATE_QUANTUM",
+    "generator",
+    "random_system",
+    "evaluate",
+    "similarity",
+    "similarity_system",
+    "stiff_modes",
+    "stiff_system",
+    "special_problems",
+    "feedthrough_problem",
+]
 
 OUTCOMES = ("solved", "bracketed", "infeasible", "failed", "wrong")
 """The outcomes of a problem (:func:`evaluate`), in the order they are counted."""
@@ -122,7 +138,7 @@ def evaluate(seed: int, rtol: float = 1e-4) -> dict:
         ``failed``, ``wrong``), ``seconds``; for a result also ``gamma``, ``gamma_lower``, ``width``,
         ``gains_level`` and its ``gains_width``, ``lmi6`` (the Theorem's SDP estimate relative to
         ``gamma``, or why it failed), ``upper`` and ``lower`` (how the proofs were found); for a
-        failure the ``error``.
+        failure the ``error``, and for ``infeasible`` the ``claim`` (:func:`infeasibility_claim`).
     """
     system = random_system(seed)
     record = {"seed": seed, "N": system.N, "n": system.n, "m": system.m, "q": system.q}
@@ -132,7 +148,7 @@ def evaluate(seed: int, rtol: float = 1e-4) -> dict:
             warnings.simplefilter("ignore", WideBracketWarning)  # the width is recorded
             s = synthesize(system, rtol=rtol)
     except InfeasibleError as exc:
-        record.update(outcome="infeasible", error=str(exc)[:300])
+        record.update(outcome="infeasible", claim=infeasibility_claim(exc), error=str(exc)[:300])
     except SolverFailure as exc:
         record.update(outcome="failed", error=str(exc)[:300])
     else:
@@ -154,6 +170,17 @@ def evaluate(seed: int, rtol: float = 1e-4) -> dict:
         lmi6 = lmi6_estimate(system)
         record.update(lmi6=lmi6 / record["gamma"] - 1 if isinstance(lmi6, float) else lmi6, lmi6_seconds=time.perf_counter() - start)
     return record
+
+
+CLAIMS = ("not stabilizable", "no level in reach")
+"""What an ``infeasible`` outcome proves (:func:`infeasibility_claim`)."""
+
+
+def infeasibility_claim(exc: InfeasibleError) -> str:
+    """``"not stabilizable"`` (no mode-dependent linear state feedback stabilizes the system: an exact
+    obstruction or the Farkas certificate of the stabilization LMIs) or ``"no level in reach"`` (a
+    Farkas certificate at a stated, very large level only), from the proof the error carries."""
+    return CLAIMS[1] if isinstance(getattr(exc, "proof", None), LowerProof) else CLAIMS[0]
 
 
 SIMILARITY_EXPONENTS = (-20, 20)

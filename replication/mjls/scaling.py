@@ -20,6 +20,7 @@ from contextlib import contextmanager
 import numpy as np
 
 from ..numerics import certificates as cert
+from ..numerics.stabilization import Unstabilizable, in_coordinates
 from .system import JumpSystem
 
 __all__ = ["balanced", "canonical_scaling", "unscaled_gains", "unscaled_X", "unscaled_upper", "unscaled_lower", "unscaled_level", "unscaled_errors"]
@@ -170,6 +171,8 @@ def unscaled_errors(T: np.ndarray | None):
             proof = getattr(exc, "proof", None)
             if isinstance(proof, cert.LowerProof):
                 exc.proof = unscaled_lower(proof, T)
+            elif isinstance(proof, Unstabilizable):
+                exc.proof = in_coordinates(proof, T)
             bracket = getattr(exc, "bracket", None)
             if bracket is not None:
                 exc.bracket = bracket._replace(upper=unscaled_upper(bracket.upper, T), lower=unscaled_lower(bracket.lower, T))

@@ -26,7 +26,8 @@ from ..numerics.center import analytic_center
 from ..numerics.deflation import ANTISTABLE_PROOF, antistable_gains, antistable_level, antistable_lower_proof, cross_term_only
 from ..numerics.newton import NewtonResult, continuation, coupled_lyapunov, newton, stabilizing_lqr
 from ..numerics.quotient import stable_unobservable_quotient
-from ..numerics.stability import Obstruction, exact_generator, uncontrollable_obstruction
+from ..numerics.stability import Obstruction, common_obstruction, exact_generator, uncontrollable_obstruction
+from ..numerics.stabilization import unstabilizable
 from ..sdp import state_scaling
 from ..theorem import solve_lmi6
 from . import reduction
@@ -108,13 +109,19 @@ class Synthesis(NamedTuple):
 def stabilizability(system: JumpSystem, common: bool = False) -> Obstruction | None:
     """A proof that no linear state feedback makes the system stable, or ``None`` (no such proof: not a claim either way).
 
-    A necessary condition for mode-dependent gains: ``(A_i + q_ii/2 I, B_i)`` stabilizable in
-    every mode (Eq. (4)'s (1,1) block contains ``(A_i + B_i K_i + q_ii/2 I)^T X_i + X_i (...)``
-    plus positive terms); for one common gain and no coupling (``common``), ``(A_i, B_i)``
-    stabilizable in every mode. Decided exactly (:func:`~replication.numerics.stability.uncontrollable_obstruction`):
-    the controllable subspace over the rationals, the uncontrollable part's characteristic
-    polynomial by the Routh-Hurwitz criterion. ``None`` does not prove stabilizability; a
-    certified level does.
+    Two exact tests (:mod:`replication.numerics.stability`), cheap enough for every call:
+
+    * in every mode, ``(A_i + q_ii/2 I, B_i)`` stabilizable (Eq. (4)'s (1,1) block contains
+      ``(A_i + B_i K_i + q_ii/2 I)^T X_i + X_i (...)`` plus positive terms): the controllable
+      subspace over the rationals, the uncontrollable part's characteristic polynomial by the
+      Routh-Hurwitz criterion (:func:`~replication.numerics.stability.uncontrollable_obstruction`);
+      for one common gain and no coupling (``common``), ``(A_i, B_i)`` stabilizable in every mode;
+    * for mode-dependent gains, the part of the state that no mode's input reaches is
+      mean-square stable (:func:`~replication.numerics.stability.common_obstruction`).
+
+    ``None`` does not prove stabilizability; a certified level does. When the search finds no
+    stabilizing gain, :func:`synthesize` also tries the Farkas certificate of the stabilization LMIs
+    (:func:`~replication.numerics.stabilization.unstabilizable`).
 
     Example
     -------
@@ -128,10 +135,20 @@ def stabilizability(system: JumpSystem, common: bool = False) -> Obstruction | N
         found = uncontrollable_obstruction(m.A, m.B, shift, i)
         if found is not None:
             return found
-    return None
+    if common or system.N == 1:
+        return None
+    return common_obstruction([m.A for m in system.modes], [m.B for m in system.modes], system.Q)
 
 
 def _obstruction_error(system: JumpSystem, found: Obstruction, common: bool) -> InfeasibleError:
+    if found.mode is None:
+        eigs = "; ".join(f"mode {i + 1}: " + ", ".join(f"{complex(e):.6g}" for e in row) for i, row in enumerate(found.eigenvalues))
+        err = InfeasibleError(
+            "system: no state feedback makes the system mean-square stable, so no level is achievable: the part of the state that no mode's input reaches "
+            f"(eigenvalues {eigs}) is not mean-square stable (proof: {found.proof})"
+        )
+        err.proof = found
+        return err
     i = found.mode + 1
     what = f"A_{i}" if common else f"A_{i} + q_{i}{i}/2 I"
     eigs = ", ".join(f"{complex(e):.6g}" for e in found.eigenvalues)
@@ -506,7 +523,12 @@ def _newton_frame(system: JumpSystem):
     """``(make, frame, G_X)``: Newton's method on the coupled H-infinity Riccati equations (:func:`hinf_solver`) and its :class:`~.provers.Frame`, walked down from the regulator solution."""
     modes, L = system.normalized()
     make = hinf_solver(modes, L, system.Q)
-    lqr = stabilizing_lqr([m.A for m in modes], [m.B for m in modes], [m.D.T @ m.D for m in modes], [m.C.T @ m.C for m in modes], system.Q, rtol=LQR_RTOL)
+    regulator = ([m.A for m in modes], [m.B for m in modes], [m.D.T @ m.D for m in modes], [m.C.T @ m.C for m in modes], system.Q)
+    lqr = stabilizing_lqr(*regulator, sweeps=QUICK_SWEEPS, rtol=LQR_RTOL)
+    if lqr.X is None:
+        _raise_if_unstabilizable(system)
+        if lqr.steps == QUICK_SWEEPS:  # out of sweeps, not a Riccati failure: the full iteration
+            lqr = stabilizing_lqr(*regulator, rtol=LQR_RTOL)
     if lqr.X is None:
         lqr = _lqr_from_lmi(system, modes, L, lqr.reason)
     G_X = max(float(np.max(np.linalg.eigvalsh(m.G.T @ x @ m.G))) for m, x in zip(modes, lqr.X))
@@ -572,6 +594,28 @@ def _frame_of(X: list) -> np.ndarray | None:
         return None
 
 
+QUICK_SWEEPS = 20
+"""Sweeps of the regulator iteration before the Farkas certificate of the stabilization LMIs is tried
+(:func:`_raise_if_unstabilizable`); the iteration then restarts with its full number. Measured on the
+corpus: of the problems it stabilizes, all but 6 of 300 within 20 sweeps; the others within 11 Newton
+steps after up to 200 sweeps. A problem that is not stabilizable spent up to 183 sweeps (3.3 s) before."""
+
+
+def _raise_if_unstabilizable(system: JumpSystem) -> None:
+    """:class:`InfeasibleError` if the Farkas certificate of the stabilization LMIs proves that no mode-dependent gains stabilize the system.
+
+    See :func:`~replication.numerics.stabilization.unstabilizable`.
+    """
+    raw = system.modes
+    found = unstabilizable([m.A for m in raw], [m.B for m in raw], system.Q)
+    if found is None:
+        return
+    where = "" if len(found.support) == system.N else f"; the certificate lives on mode{'s' if len(found.support) > 1 else ''} {', '.join(str(i + 1) for i in found.support)}"
+    err = InfeasibleError(f"system: no mode-dependent linear state feedback makes the system mean-square stable, so no level is achievable ({found.proof}{where})")
+    err.proof = found
+    raise err
+
+
 UPPER_TRIES = (1.0, 1e-1, 1e-2)
 """The levels, relative to ``1e6 |G| |C|``, at which the (Y, W) LMIs are tried for a stabilizing gain when the
 regulator iteration finds none (measured: corpus seed 274 is certified at 1e-1 and not at 1)."""
@@ -580,10 +624,12 @@ regulator iteration finds none (measured: corpus seed 274 is certified at 1e-1 a
 def _lqr_from_lmi(system: JumpSystem, modes, L, reason: str):
     """The regulator solution from a stabilizing gain of the (Y, W) LMIs, or a proof that none is in reach.
 
-    When the Lyapunov-type iteration finds no mean-square stabilizing gain, the (Y, W) LMIs at a
-    very large level (they then ask for stabilization only; :data:`UPPER_TRIES`) are solved; their
-    gain starts Kleinman's iteration. If they are infeasible there, a Farkas certificate proves that no level
-    up to that one is achievable: :class:`InfeasibleError` with the proof.
+    When the Lyapunov-type iteration finds no mean-square stabilizing gain (and the Farkas
+    certificate of the stabilization LMIs proved nothing, :func:`_raise_if_unstabilizable`), the
+    (Y, W) LMIs at a very large level (they then ask for stabilization only; :data:`UPPER_TRIES`)
+    are solved; their gain starts Kleinman's iteration. If they are infeasible there (the
+    stabilization certificate is degenerate on the boundary of stabilizability), a Farkas
+    certificate that no level up to that one is achievable: :class:`InfeasibleError` with the proof.
     """
     raw = system.modes
     family = cert.mode_dependent(system.Q)

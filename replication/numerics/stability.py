@@ -45,6 +45,7 @@ __all__ = [
     "lyapunov_certificate",
     "Obstruction",
     "uncontrollable_obstruction",
+    "common_obstruction",
     "HURWITZ_PROOF",
     "LYAPUNOV_PROOF",
 ]
@@ -222,7 +223,8 @@ class Obstruction(NamedTuple):
 
     Attributes
     ----------
-    mode : int
+    mode : int or None
+        ``None``: the obstruction is in every mode (:func:`common_obstruction`).
     eigenvalues : list of complex
         Midpoints of the rigorous balls of the uncontrollable eigenvalues of ``A_i + q_ii/2 I``
         whose real part is not certainly negative (for the message).
@@ -234,16 +236,24 @@ class Obstruction(NamedTuple):
     proof: str
 
 
-def _krylov_basis(A: flint.fmpq_mat, B: flint.fmpq_mat) -> list[list[flint.fmpq]]:
-    """An exact basis (columns, as lists) of the controllable subspace ``span[B, AB, ..., A^{n-1} B]``."""
-    n = A.nrows()
-    blocks = [B]
-    for _ in range(n - 1):
-        blocks.append(A * blocks[-1])
-    cols = [[blk[i, j] for i in range(n)] for blk in blocks for j in range(blk.ncols())]
-    K = flint.fmpq_mat(n, len(cols), [cols[j][i] for i in range(n) for j in range(len(cols))])
-    R, rank = K.transpose().rref()  # rows of R span the column space of K
-    return [[R[r, i] for i in range(n)] for r in range(rank)]
+def _krylov_basis(A: flint.fmpq_mat | list, B: flint.fmpq_mat | list) -> list[list[flint.fmpq]]:
+    """An exact basis (rows of the reduced row echelon form, as lists) of the smallest subspace that contains the columns of every ``B`` and is invariant under every ``A``.
+
+    For one pair it is the controllable subspace ``span[B, AB, ..., A^{n-1} B]``.
+    """
+    As = A if isinstance(A, list) else [A]
+    Bs = B if isinstance(B, list) else [B]
+    n = As[0].nrows()
+    cols = [[blk[i, j] for i in range(n)] for blk in Bs for j in range(blk.ncols())]
+    rank = -1
+    while True:
+        K = flint.fmpq_mat(len(cols), n, [v for col in cols for v in col]) if cols else flint.fmpq_mat(0, n)
+        R, r = K.rref()  # rows of R span the columns gathered so far
+        basis = [[R[k, i] for i in range(n)] for k in range(r)]
+        if r == rank or r == n:
+            return basis
+        rank = r
+        cols = basis + [[sum((a[i, k] * v[k] for k in range(n)), flint.fmpq(0)) for i in range(n)] for a in As for v in basis]
 
 
 def uncontrollable_obstruction(A: np.ndarray, B: np.ndarray, shift, mode: int = 0) -> Obstruction | None:
@@ -288,3 +298,62 @@ def uncontrollable_obstruction(A: np.ndarray, B: np.ndarray, shift, mode: int = 
     bad = [complex(float(root.real.mid()), float(root.imag.mid())) for root, _ in shifted.numer().complex_roots() if not root.real < 0]
     proof = "the uncontrollable part of (A_i + q_ii/2 I, B_i), computed exactly (controllable subspace over the rationals), has a characteristic polynomial that is not Hurwitz (Routh-Hurwitz, exact)"
     return Obstruction(mode, bad, proof)
+
+
+def common_obstruction(A: list, B: list, Q) -> Obstruction | None:
+    """A proof that no state feedback stabilizes the jump system in the mean square because of a part that no mode's input reaches, or ``None`` (exact).
+
+    ``V`` is the smallest subspace that contains the range of every ``B_i`` and is invariant under
+    every ``A_i`` (exactly, over the rationals). The state modulo ``V`` obeys ``dx~ = A~_theta x~ dt``
+    whatever the input; if that autonomous jump system is not mean-square stable
+    (:func:`mean_square_stable`, exact), no feedback of any kind stabilizes the system. This
+    covers an uncontrollable part that is unstable in every mode, where the single-mode test of
+    :func:`uncontrollable_obstruction` (one sojourn) and the strict Farkas certificate of
+    :mod:`replication.numerics.stabilization` (degenerate there) both fail.
+
+    Parameters
+    ----------
+    A, B : lists of arrays
+        ``(n, n)`` state matrices (1/s) and ``(n, m_i)`` input matrices of the modes, taken exactly.
+    Q : (N, N) array_like
+        The rate matrix, 1/s (:func:`exact_generator`).
+
+    Returns
+    -------
+    Obstruction or None
+        ``mode`` is ``None`` (every mode); ``eigenvalues`` those of the autonomous part in each
+        mode (floating point, for the message).
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> A = [np.diag([0.5, -1.0]), np.diag([0.5, 2.0])]
+    >>> B = [np.array([[0.0], [1.0]])] * 2
+    >>> common_obstruction(A, B, np.array([[-9.0, 9.0], [9.0, -9.0]])).eigenvalues
+    [[0.5], [0.5]]
+    """
+    Ae = [exact(np.asarray(a, dtype=float)).m for a in A]
+    Be = [exact(np.asarray(b, dtype=float)).m for b in B]
+    n = Ae[0].nrows()
+    basis = _krylov_basis(Ae, Be)
+    r = len(basis)
+    if r == n:
+        return None
+    pivots = [next(k for k in range(n) if row[k] != 0) for row in basis]
+    others = [k for k in range(n) if k not in pivots]
+    columns = basis + [[flint.fmpq(int(i == k)) for i in range(n)] for k in others]  # [V, U]: invertible
+    T = flint.fmpq_mat(n, n, [columns[j][i] for i in range(n) for j in range(n)])
+    Ti = T.inv()
+    quotient = []
+    for a in Ae:
+        M = Ti * a * T  # block upper triangular: V is invariant
+        quotient.append(Exact(flint.fmpq_mat(n - r, n - r, [M[r + i, r + j] for i in range(n - r) for j in range(n - r)])))
+    if mean_square_stable(quotient, exact_generator(Q)):
+        return None
+    eigs = [sorted(np.linalg.eigvals(q.to_float()).tolist(), key=lambda z: (-z.real, z.imag)) for q in quotient]
+    eigs = [[e.real if e.imag == 0 else e for e in row] for row in eigs]
+    proof = (
+        "the part of the state that no mode's input reaches (the quotient by the smallest subspace containing every B_i and invariant under every A_i, computed exactly) "
+        "is an autonomous jump system that is not mean-square stable (its second-moment generator's characteristic polynomial decided by the Routh-Hurwitz criterion, exact)"
+    )
+    return Obstruction(None, eigs, proof)
