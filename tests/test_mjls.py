@@ -374,3 +374,22 @@ def test_a_level_refused_for_a_common_gain_says_so():
     quadratic = optimal_level(system, common=True)
     with pytest.raises(InfeasibleError, match="no common gain with one Lyapunov matrix for every mode"):
         synthesize(system, gamma=quadratic.gamma_lower * 0.99, common=True)
+
+
+def test_an_sdp_prover_is_not_run_again_beyond_a_level_where_it_found_nothing():
+    from replication.mjls.provers import skipping_failures
+
+    calls = []
+
+    def upper(g, tag):
+        calls.append((g, tag))
+        return "proof" if g >= 10.0 else None
+
+    up = skipping_failures(upper, below=True)
+    assert up(8.0, "a") is None and up(7.0, "b") is None and up(8.0, "c") is None  # the last two at or below 8: not run
+    assert up(12.0, "d") == "proof" and up(9.0, "e") is None
+    assert calls == [(8.0, "a"), (12.0, "d"), (9.0, "e")]
+    calls.clear()
+    low = skipping_failures(lambda g, tag: upper(-g, tag), below=False)  # a lower prover: fails at and above its failures
+    assert low(-9.0, "a") is None and low(-8.0, "b") is None and low(-12.0, "c") == "proof"
+    assert calls == [(9.0, "a"), (12.0, "c")]

@@ -21,7 +21,7 @@ from ..numerics.quotient import stable_unobservable_quotient
 from ..numerics.stability import HURWITZ_PROOF, exact_generator, mean_square_stable
 from . import reduction
 from .bracket import RTOL, BracketError, WideBracketWarning, bracket, level_up, nonnegative, relative_width
-from .provers import coordinates, lifted_prover, lyapunov_frame, prove_lower, prove_lower_on_quotient, prove_upper_by_lmi, prove_upper_by_newton, walk
+from .provers import coordinates, lifted_prover, lyapunov_frame, prove_lower_by_adjoint, prove_lower_by_sdp, prove_lower_on_quotient, prove_upper_by_lmi, prove_upper_by_newton, skipping_failures, walk
 from .scaling import balanced, unscaled_errors, unscaled_level
 from .system import JumpSystem, Mode
 
@@ -296,7 +296,9 @@ def _general_level(system: JumpSystem, K: list, rtol: float, strict: bool) -> Le
         def certify(X, eps):
             return cert.upper_proof(raw, Q, K, X, g, f"Newton on the bounded-real Riccati equations (C^T C + {eps:.0e} X)", frame.T)
 
-        return prove_upper_by_newton(frame, g, certify) or (lifted.upper(g) if lifted is not None else None) or prove_upper_by_lmi(raw, family, g, coordinates(closed, near(g)), closed, K)
+        return prove_upper_by_newton(frame, g, certify) or (lifted.upper(g) if lifted is not None else None) or by_lmi(g)
+
+    by_lmi = skipping_failures(lambda g: prove_upper_by_lmi(raw, family, g, coordinates(closed, near(g)), closed, K), below=True)
 
     quotient = stable_unobservable_quotient(raw[0], K[0]) if system.N == 1 else None
     found = [] if system.N > 1 else [q for q in (quotient, stable_unobservable_quotient(raw[0])) if q is not None]
@@ -311,6 +313,7 @@ def _general_level(system: JumpSystem, K: list, rtol: float, strict: bool) -> Le
                 return cert.LowerProof(float(g), margin, margin, f"the frequency response at {w:.6g} rad/s (ball arithmetic)", FREQUENCY_PROOF, None)
         return None
 
+    by_sdp = skipping_failures(lambda g, coords: prove_lower_by_sdp(raw, family, g, coords, closed, K), below=False)
     frequency_first = system.N == 1 and system.n > FREQUENCY_FIRST_STATES
 
     def lower(g):
@@ -318,7 +321,8 @@ def _general_level(system: JumpSystem, K: list, rtol: float, strict: bool) -> Le
         if proof is None and frequency_first:
             proof = by_frequency(g)
         if proof is None:
-            proof = prove_lower(raw, family, g, coordinates(closed, near(g)), closed, K, () if frame is None else frame.above(g))
+            coords = coordinates(closed, near(g))
+            proof = prove_lower_by_adjoint(raw, family, g, coords, closed, K, () if frame is None else frame.above(g)) or by_sdp(g, coords)
         if proof is None and system.N == 1 and not frequency_first:
             proof = by_frequency(g)
         return proof

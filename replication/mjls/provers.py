@@ -8,8 +8,9 @@ route solves Newton's method in coordinates where the solution is near the ident
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -21,7 +22,22 @@ from ..numerics.newton import NewtonResult, continuation, coupled_lyapunov
 from ..numerics.quotient import LIFT_DELTAS, QUOTIENT_PROOF, lift
 from ..sdp import MULTIPRECISION, multiprecision_available, state_scaling
 
-__all__ = ["coordinates", "prove_upper_by_lmi", "prove_upper_by_newton", "prove_lower", "prove_lower_on_quotient", "lifted_prover", "Lifted", "Frame", "walk", "lyapunov_frame", "EPSILONS"]
+__all__ = [
+    "coordinates",
+    "prove_upper_by_lmi",
+    "skipping_failures",
+    "prove_lower_by_adjoint",
+    "prove_lower_by_sdp",
+    "prove_upper_by_newton",
+    "prove_lower",
+    "prove_lower_on_quotient",
+    "lifted_prover",
+    "Lifted",
+    "Frame",
+    "walk",
+    "lyapunov_frame",
+    "EPSILONS",
+]
 
 EPSILONS = (1e-9, 1e-7, 1e-5)
 """Strictness of a Riccati certificate, tried in turn: the equation is solved with ``C^T C + eps X_0``
@@ -74,6 +90,30 @@ def prove_upper_by_lmi(raw, family, g: float, coords, lmi_modes=None, gains=None
     return None
 
 
+def skipping_failures(prove: Callable[..., Any], below: bool) -> Callable[..., Any]:
+    """``prove(g, *args)``, an SDP prover, not run again beyond a level where it found nothing: at or below it (``below``, an upper prover) or at or above it (a lower one).
+
+    The (Y, W) LMIs' feasible set shrinks as the level falls, so an SDP that found no upper
+    certificate at ``g`` (infeasible, or too thin for the exact check) finds none below it; the
+    Farkas SDP's margin shrinks as the level rises, so one that found no lower certificate at ``g``
+    finds none above it. This guides the search only: a level skipped is not claimed either way.
+    Measured on the corpus: the analysis of given gains tried the (Y, W) LMIs 22 times, all near
+    the gains' level and none with success (7.4 s; seed 163: 16 times, 6.2 s of its 9.8 s).
+    """
+    failed = -math.inf if below else math.inf
+
+    def run(g: float, *args):
+        nonlocal failed
+        if (g <= failed) if below else (g >= failed):
+            return None
+        found = prove(g, *args)
+        if found is None:
+            failed = max(failed, g) if below else min(failed, g)
+        return found
+
+    return run
+
+
 ADJOINT_METHOD = "trajectories of the adjoint system (Riccati and Lyapunov equations)"
 """The method of a lower proof from :func:`~replication.numerics.adjoint.adjoint_farkas`."""
 
@@ -111,6 +151,11 @@ def prove_lower(raw, family, g: float, coords, lmi_modes=None, gains=None, solut
     (:data:`replication.sdp.MULTIPRECISION`) is tried once,
     in the first coordinates that gave a candidate, for problems up to :data:`MULTIPRECISION_SIZE`.
     """
+    return prove_lower_by_adjoint(raw, family, g, coords, lmi_modes, gains, solutions) or prove_lower_by_sdp(raw, family, g, coords, lmi_modes, gains, forms)
+
+
+def prove_lower_by_adjoint(raw, family, g: float, coords, lmi_modes=None, gains=None, solutions=()) -> cert.LowerProof | None:
+    """The first part of :func:`prove_lower`: the closed-form candidates of :func:`~replication.numerics.adjoint.adjoint_farkas` (no SDP), checked exactly."""
     modes = raw if lmi_modes is None else lmi_modes
     if family.w is None or len(set(family.w)) == family.N:  # not for a W shared by several modes
         for T in coords:
@@ -118,6 +163,12 @@ def prove_lower(raw, family, g: float, coords, lmi_modes=None, gains=None, solut
                 proof = cert.lower_proof(raw, family, g, Z, ADJOINT_METHOD, T, gains)
                 if proof is not None:
                     return proof
+    return None
+
+
+def prove_lower_by_sdp(raw, family, g: float, coords, lmi_modes=None, gains=None, forms=NEAR_FORMS) -> cert.LowerProof | None:
+    """The second part of :func:`prove_lower`: the dual SDP's candidates (its forms, centered, multiprecision if asked for), checked exactly."""
+    modes = raw if lmi_modes is None else lmi_modes
     suggested = None
     for T in coords:
         beyond = None  # the last candidate that suggests infeasibility beyond the solver's accuracy

@@ -33,7 +33,7 @@ from ..theorem import solve_lmi6
 from . import reduction
 from .analysis import Level, attenuation_level
 from .bracket import RTOL, Bracket, WideBracketWarning, bracket, level_up, nonnegative, relative_width
-from .provers import coordinates, lifted_prover, prove_lower, prove_lower_on_quotient, prove_upper_by_lmi, prove_upper_by_newton, walk
+from .provers import coordinates, lifted_prover, prove_lower, prove_lower_by_adjoint, prove_lower_by_sdp, prove_lower_on_quotient, prove_upper_by_lmi, prove_upper_by_newton, skipping_failures, walk
 from .scaling import balanced, unscaled_gains, unscaled_level, unscaled_lower, unscaled_upper, unscaled_X
 from .scaling import unscaled_errors as _unscaled_errors
 from .system import JumpSystem
@@ -562,11 +562,17 @@ def _mode_dependent_route(system: JumpSystem, rtol: float, lmi6: bool, strict: b
         def certify(X, eps):
             return cert.upper_proof(raw, Q, make.gains(frame.T, X, g), X, g, f"Newton on the coupled Riccati equations (C^T C + {eps:.0e} X), central gains of LMI (5)", frame.T)
 
-        return prove_upper_by_newton(frame, g, certify) or (lifted.upper(g) if lifted is not None else None) or prove_upper_by_lmi(raw, family, g, coordinates(raw, near(g)))
+        return prove_upper_by_newton(frame, g, certify) or (lifted.upper(g) if lifted is not None else None) or by_lmi(g)
+
+    by_lmi = skipping_failures(lambda g: prove_upper_by_lmi(raw, family, g, coordinates(raw, near(g))), below=True)
+    by_sdp = skipping_failures(lambda g, coords: prove_lower_by_sdp(raw, family, g, coords), below=False)
 
     def lower(g):
         proof = None if quotient is None else prove_lower_on_quotient(quotient, family, g, lifted.above(g), lifted.near(g))  # stable unobservable modes: the full dual is degenerate
-        return proof if proof is not None else prove_lower(raw, family, g, coordinates(raw, near(g)), solutions=() if frame is None else frame.above(g))
+        if proof is not None:
+            return proof
+        coords = coordinates(raw, near(g))
+        return prove_lower_by_adjoint(raw, family, g, coords, solutions=() if frame is None else frame.above(g)) or by_sdp(g, coords)
 
     start = prove_upper(level_up(frame.boundary * (1 + 1e-6), rtol)) if frame is not None else None
     estimate = frame.boundary if frame is not None else float(np.sqrt(max(G_X, 1e-300)))
