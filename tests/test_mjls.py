@@ -393,3 +393,30 @@ def test_an_sdp_prover_is_not_run_again_beyond_a_level_where_it_found_nothing():
     low = skipping_failures(lambda g, tag: upper(-g, tag), below=False)  # a lower prover: fails at and above its failures
     assert low(-9.0, "a") is None and low(-8.0, "b") is None and low(-12.0, "c") == "proof"
     assert calls == [(9.0, "a"), (12.0, "c")]
+
+
+def test_a_known_lower_proof_starts_the_bisection_instead_of_the_ladder_below_the_upper_end():
+    from replication.mjls.bracket import bracket
+    from replication.numerics.certificates import LowerProof, UpperProof
+
+    truth = 103.0
+    tried = []
+
+    def up(g):
+        tried.append(("up", g))
+        return UpperProof(g, [], [], "fake", 0.0) if g > truth else None
+
+    def low(g):
+        tried.append(("low", g))
+        return LowerProof(g, 1.0, 1.0, "fake") if g < truth else None
+
+    known = LowerProof(100.0, 1.0, 1.0, "known")
+    b = bracket(up, low, 110.0, rtol=1e-4, known_lower=known, strict=True)
+    assert b.lower.level <= truth <= b.upper.level and b.upper.level / b.lower.level - 1 <= 1e-4
+    lows = [g for kind, g in tried if kind == "low"]
+    assert all(g > 100.0 for g in lows)  # no level below the known one is tried
+    assert len(lows) == len(set(lows))  # each level once
+    ladder = bracket(up, low, 110.0, rtol=1e-4, strict=True)  # without it: the same truth bracketed
+    assert ladder.lower.level <= truth <= ladder.upper.level
+    ignored = bracket(up, low, 110.0, rtol=1e-4, known_lower=LowerProof(200.0, 1.0, 1.0, "above the upper end"), strict=True)
+    assert ignored.lower.level <= truth <= ignored.upper.level

@@ -11,6 +11,7 @@ import pytest
 from replication.errors import InfeasibleError
 from replication.mjls import JumpSystem, synthesize
 from replication.mjls.corpus import CLAIMS, evaluate, infeasibility_claim, random_system
+from replication.mjls.scaling import balanced
 from replication.mjls.synthesis import stabilizability
 from replication.numerics.exact import exact
 from replication.numerics.newton import mean_square_abscissa, stabilizing_lqr
@@ -129,3 +130,14 @@ def test_corpus_problems_that_no_gains_stabilize(seed):
     system = random_system(seed)
     proof = unstabilizable([m.A for m in system.modes], [m.B for m in system.modes], system.Q)
     assert verify([m.A for m in system.modes], [m.B for m in system.modes], system.Q, proof.Z)
+
+
+def test_the_certificate_of_a_badly_scaled_system_is_stated_for_the_system_as_given():
+    T = np.diag([2.0**12, 2.0**-12])  # x = T x_s: exact in binary, and balanced away by synthesize
+    Ti = np.diag([2.0**-12, 2.0**12])
+    A = [Ti @ a @ T for a in A2]
+    B = [Ti @ b for b in B2]
+    assert balanced(weighted(A, B, Q2))[1] is not None  # the proof is found on the balanced system, then mapped back
+    with pytest.raises(InfeasibleError, match="mean-square stable") as info:
+        synthesize(weighted(A, B, Q2))
+    assert verify(A, B, Q2, info.value.proof.Z)

@@ -162,7 +162,7 @@ def _stable_exactly(system: JumpSystem, K) -> bool:
     return mean_square_stable([c[0] for c in closed], exact_generator(system.Q))
 
 
-def attenuation_level(system: JumpSystem, gains, rtol: float = RTOL, strict: bool = False) -> Level:
+def attenuation_level(system: JumpSystem, gains, rtol: float = RTOL, strict: bool = False, known_lower: cert.LowerProof | None = None) -> Level:
     """The Markov-jump bounded-real level of the gains, Eq. (4): certified above, proven below.
 
     Parameters
@@ -180,6 +180,11 @@ def attenuation_level(system: JumpSystem, gains, rtol: float = RTOL, strict: boo
         :class:`~replication.mjls.bracket.BracketError` instead, the bracket on the exception.
         Stiff closed loops (fast poles from high gains) need a dual accuracy of about ``rtol``
         over the stiffness ratio, which the solver may not reach.
+    known_lower : LowerProof, optional
+        A proof that no gains reach some level, about ``system`` as given: the lower proof of the
+        optimum (:attr:`Synthesis.lower_proof`; not of a common design's). The bracket's search
+        starts from it (:func:`~replication.mjls.bracket.bracket`), and it may be the lower end
+        returned. Ignored where the system is balanced first or reduced (:mod:`.reduction`).
 
     Returns
     -------
@@ -206,7 +211,7 @@ def attenuation_level(system: JumpSystem, gains, rtol: float = RTOL, strict: boo
     K = system.gains(gains)
     sb, T = balanced(system)
     if T is None:
-        return _attenuation_level(system, K, rtol, strict)
+        return _attenuation_level(system, K, rtol, strict, known_lower)
     with unscaled_errors(T):
         level = _attenuation_level(sb, [k * np.diag(T)[None, :] for k in K], rtol, strict)  # K_b = K T, exactly
     return unscaled_level(level, T)
@@ -234,11 +239,11 @@ def _reduced_level(system: JumpSystem, K: list, rtol: float, strict: bool) -> Le
     return Level(b.upper.level, b.lower.level, True, b.upper, b.lower, abscissa)
 
 
-def _attenuation_level(system: JumpSystem, gains, rtol: float, strict: bool) -> Level:
+def _attenuation_level(system: JumpSystem, gains, rtol: float, strict: bool, known_lower: cert.LowerProof | None = None) -> Level:
     """:func:`attenuation_level` on a system as given (balanced already)."""
     K = system.gains(gains)
     reduced = _reduced_level(system, K, rtol, strict)
-    return reduced if reduced is not None else _general_level(system, K, rtol, strict)
+    return reduced if reduced is not None else _general_level(system, K, rtol, strict, known_lower)
 
 
 def _brl_frame(closed, Q):
@@ -270,7 +275,7 @@ def _quotient_upper(raw, Q, K: list, quotient):
     return lifted_prover(raw, Q, quotient, build, "Newton on the bounded-real Riccati equation")
 
 
-def _general_level(system: JumpSystem, K: list, rtol: float, strict: bool) -> Level:
+def _general_level(system: JumpSystem, K: list, rtol: float, strict: bool, known_lower: cert.LowerProof | None = None) -> Level:
     """:func:`attenuation_level` without the reductions of :mod:`.reduction` (the coupled LMIs themselves)."""
     closed = system.closed_loop(K)
     Q = system.Q
@@ -330,7 +335,7 @@ def _general_level(system: JumpSystem, K: list, rtol: float, strict: bool) -> Le
     start = prove_upper(level_up(frame.boundary * (1 + 1e-6), rtol)) if frame is not None else None
     estimate = frame.boundary if frame is not None else float(np.sqrt(max(G_X, 1e-300)))
     try:
-        b = bracket(prove_upper, lower, estimate, start, rtol, what="bounded-real level of the gains", strict=strict)
+        b = bracket(prove_upper, lower, estimate, start, rtol, what="bounded-real level of the gains", strict=strict, known_lower=known_lower)
     except BracketError as exc:
         if exc.bracket is None and not _stable_exactly(system, K):  # no level certified: is the loop unstable after all?
             return unstable()

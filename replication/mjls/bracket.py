@@ -175,6 +175,7 @@ def bracket(
     rtol: float = RTOL,
     what: str = "level",
     strict: bool = True,
+    known_lower: LowerProof | None = None,
 ) -> Bracket:
     """Bracket a level to ``rtol`` between an upper and a lower proof.
 
@@ -195,6 +196,10 @@ def bracket(
         ``False``: a bracket that cannot be narrowed to ``rtol`` is returned as proven, with a
         :class:`WideBracketWarning` (its lower end may be the bound 0 of :func:`nonnegative`);
         ``True``: :class:`BracketError` is raised instead.
+    known_lower : LowerProof, optional
+        A lower proof found before (for the level of given gains: the optimum's, which no gains
+        beat). If it is below the upper end and the first lower attempts just below the upper end
+        fail, the bisection starts from it instead of trying levels further and further below.
 
     Returns
     -------
@@ -246,11 +251,14 @@ def bracket(
             lower = low(level_down(upper.level * (1 - d), rtol))
             if lower is not None:
                 return Bracket(upper, lower, attempts)
-    for d in (3e-4, 1e-3, 1e-2, 0.1, 0.5, 0.9, 0.99):
-        lower = low(level_down(upper.level * (1 - d), rtol))
-        if lower is not None:
-            break
-    else:  # no lower bound: at least bring the upper one down, as far as the upper provers reach
+    if known_lower is not None and 0 < known_lower.level < upper.level:
+        lower = known_lower
+    else:
+        for d in (3e-4, 1e-3, 1e-2, 0.1, 0.5, 0.9, 0.99):
+            lower = low(level_down(upper.level * (1 - d), rtol))
+            if lower is not None:
+                break
+    if lower is None:  # no lower bound: at least bring the upper one down, as far as the upper provers reach
         for d in (0.5, 0.1, 1e-2, 1e-3, 1e-4, 2e-5):
             while attempts < MAX_ATTEMPTS:
                 found = up(level_down(upper.level * (1 - d), rtol))

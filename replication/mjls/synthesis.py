@@ -291,8 +291,13 @@ def synthesize(system: JumpSystem, factor: float = FACTOR, gamma: float | None =
     ConfigError
         Bad ``factor``, ``gamma``, ``rtol``.
     InfeasibleError
-        ``gamma`` below the proven lower bound (``exc.proof`` is the :class:`LowerProof`), or
-        no state feedback stabilizes the system (the reason named).
+        ``gamma`` below the proven lower bound (``exc.proof`` is the :class:`LowerProof`); no
+        state feedback stabilizes the system (``exc.proof``: an
+        :class:`~replication.numerics.stability.Obstruction` or an
+        :class:`~replication.numerics.stabilization.Unstabilizable` certificate, in the
+        coordinates of the system as given); or, where neither is found, no mode-dependent state
+        feedback reaches a stated, very large level (a :class:`LowerProof`; higher levels are
+        not decided). The message says which.
     BracketError
         If no level can be certified (what was proven is on the exception), or with ``strict``
         if the bracket cannot be narrowed to ``rtol`` (``exc.bracket``).
@@ -349,7 +354,7 @@ def _synthesize(system: JumpSystem, factor, gamma, common, rtol, lmi6, strict) -
         # the gains of the upper proof achieve its level, certified: designed at that level instead
         gains, X, T, g_design = b.upper.gains, list(b.upper.X), None, b.upper.level
         estimates = {**estimates, "design": f"the gains of the upper proof, at the certified level (at factor * gamma: {exc})"}
-    level = attenuation_level(system, gains, rtol, strict=False)
+    level = attenuation_level(system, gains, rtol, strict=False, known_lower=None if common else b.lower)  # no gains beat the optimum's lower proof
     design_proof = cert.upper_proof(system.modes, None, gains, X, g_design, "the design's common Lyapunov matrix at gamma_design", T) if common else None
     return Synthesis(b.upper.level, b.lower.level, gains, g_design, level, b.upper, b.lower, common, estimates, cert.scale_back(X, T), design_proof)
 
