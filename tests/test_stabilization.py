@@ -75,7 +75,7 @@ def test_a_certificate_lives_on_a_closed_set_of_modes_when_another_mode_is_stabi
 
 def _random_pair(rng, n: int, N: int):
     A = [rng.normal(size=(n, n)) + 2.0 * np.eye(n) for _ in range(N)]  # unstable modes, one input: some not stabilizable
-    B = [rng.normal(size=(n, 1)) for _ in range(N)]
+    B = [rng.normal(size=(n, 1))] * N if rng.random() < 0.5 else [rng.normal(size=(n, 1)) for _ in range(N)]  # a shared B: forced faces
     rates = rng.uniform(0.5, 10.0, size=(N, N))
     np.fill_diagonal(rates, 0.0)
     Q = np.round(rates * 2**20) / 2**20
@@ -89,7 +89,7 @@ def test_never_a_proof_against_gains_that_are_certified_stabilizing():
     certificate is found, none of the regulator's or many random gains stabilizes in numpy."""
     rng = np.random.default_rng(20261225)
     proven = stabilized = 0
-    for _ in range(40):
+    for _ in range(60):
         n, N = int(rng.integers(2, 4)), int(rng.integers(2, 4))
         A, B, Q = _random_pair(rng, n, N)
         proof = unstabilizable(A, B, Q)
@@ -114,7 +114,7 @@ def test_an_uncontrollable_part_unstable_in_every_mode_is_proven_exactly():
     B = [np.array([[0.0], [1.0]])] * 2
     Q = np.array([[-9.0, 9.0], [9.0, -9.0]])
     system = weighted(A, B, Q)
-    assert unstabilizable(A, B, Q) is None  # the strict certificate is degenerate here
+    assert verify(A, B, Q, unstabilizable(A, B, Q).Z)  # the Farkas certificate on its faces says the same
     found = stabilizability(system)
     assert found is not None and found.mode is None and found.eigenvalues == [[0.5], [0.5]]
     with pytest.raises(InfeasibleError, match="no state feedback makes the system mean-square stable.*no mode's input reaches"):

@@ -29,7 +29,7 @@ from fractions import Fraction
 import flint
 import numpy as np
 
-__all__ = ["Exact", "exact", "scalar", "positive_definite", "trace", "identity", "zeros", "block", "null_space"]
+__all__ = ["Exact", "exact", "scalar", "positive_definite", "positive_semidefinite", "trace", "identity", "zeros", "block", "null_space"]
 
 
 def scalar(x) -> flint.fmpq:
@@ -219,3 +219,27 @@ def positive_definite(M: Exact) -> bool:
     if P != flint.fmpz_mat(n, n, [int(i == j) for i in range(n) for j in range(n)]):
         return False
     return all(U[k, k] > 0 for k in range(n))
+
+
+def positive_semidefinite(M: Exact) -> bool:
+    """True iff the symmetric exact matrix ``M`` is positive semidefinite, decided exactly.
+
+    The kernel ``K`` of ``M`` is computed exactly (:func:`null_space`), and ``M`` is positive
+    semidefinite iff ``P^T M P`` is positive definite for ``P`` a basis of the orthogonal
+    complement of ``K`` (for ``x = P a + K b``, ``x^T M x = a^T P^T M P a``, and ``P^T M P`` is
+    nonsingular). So a singular matrix is decided as exactly as a definite one, provided its
+    kernel is exact: a float matrix whose kernel is only approximate is not semidefinite.
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> positive_semidefinite(exact(np.array([[1.0, 1.0], [1.0, 1.0]]))), positive_semidefinite(exact(np.array([[1.0, 2.0], [2.0, 1.0]])))
+    (True, False)
+    """
+    kernel = null_space(M)
+    if kernel.shape[1] == 0:
+        return positive_definite(M)
+    complement = null_space(kernel.T)
+    if complement.shape[1] == 0:
+        return True  # M = 0
+    return positive_definite(complement.T @ M @ complement)
