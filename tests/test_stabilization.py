@@ -67,7 +67,7 @@ def test_a_certificate_lives_on_a_closed_set_of_modes_when_another_mode_is_stabi
     A = [A2[0], A2[1], np.diag([1.0, 1.0])]
     B = [B2[0], B2[1], np.eye(2)]  # mode 3: fully actuated, absorbing, never entered from 1 and 2
     Q = np.array([[-1.0, 1.0, 0.0], [1.0, -1.0, 0.0], [0.0, 0.0, 0.0]])
-    assert supports(Q, [exact(b).T for b in B]) is not None
+    assert supports(Q, B) == [(0, 1)]  # mode 3's Z is zero (B_3 = I), and its own reachable set is itself
     proof = unstabilizable(A, B, Q)
     assert proof.support == (0, 1) and proof.Z[2] is None
     assert verify(A, B, Q, proof.Z)

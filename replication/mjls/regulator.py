@@ -27,7 +27,7 @@ from ..numerics.stabilization import unstabilizable
 from .provers import coordinates, prove_lower, prove_upper_by_lmi
 from .system import JumpSystem
 
-__all__ = ["LQR_RTOL", "QUICK_SWEEPS", "UPPER_TRIES", "stabilizability", "obstruction_error", "raise_if_unstabilizable", "regulator_solution"]
+__all__ = ["LQR_RTOL", "QUICK_SWEEPS", "UPPER_TRIES", "stabilizability", "obstruction_error", "raise_if_unstabilizable", "lqr_from_lmi", "regulator_solution"]
 
 LQR_RTOL = 1e-8
 """Residual to which the regulator solution is computed: it only starts the continuation in gamma,

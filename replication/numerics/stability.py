@@ -43,6 +43,7 @@ __all__ = [
     "hurwitz",
     "mean_square_stable",
     "lyapunov_certificate",
+    "coupled_adjoint",
     "Obstruction",
     "uncontrollable_obstruction",
     "common_obstruction",
@@ -208,14 +209,44 @@ def lyapunov_certificate(F: list[np.ndarray], Fe: list[Exact], Qe: list[list[fli
     Xe = [exact((x + x.T) / 2) for x in X]
     if not all(positive_definite(x) for x in Xe):
         return False
+    return all(positive_definite(-L) for L in coupled_adjoint(Fe, Xe, Qe))
+
+
+def coupled_adjoint(F: list, X: list, Q) -> list:
+    """``L_i(X) = F_i^T X_i + X_i F_i + sum_j q_ij X_j`` for every mode, on numpy, cvxpy or exact matrices.
+
+    The coupled Lyapunov operator (the adjoint of the second-moment generator). A ``None`` in
+    ``X`` is a zero block; ``L_i`` is ``None`` where every term vanishes.
+
+    Parameters
+    ----------
+    F : list
+        ``(n, n)`` mode matrices.
+    X : list
+        ``(n, n)`` symmetric matrices, or ``None``.
+    Q : sequence of sequences
+        The rate matrix (floats or :func:`exact_generator`).
+
+    Returns
+    -------
+    list
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> coupled_adjoint([np.array([[-1.0]]), np.array([[-2.0]])], [np.eye(1), None], [[-1.0, 1.0], [3.0, -3.0]])
+    [array([[-3.]]), array([[3.]])]
+    """
+    N = len(F)
+    out = []
     for i in range(N):
-        L = Fe[i].T @ Xe[i] + Xe[i] @ Fe[i]
-        for j in range(N):
-            if Qe[i][j] != 0:
-                L = L + Xe[j] * Qe[i][j]
-        if not positive_definite(-L):
-            return False
-    return True
+        terms = [] if X[i] is None else [F[i].T @ X[i], X[i] @ F[i]]
+        terms += [X[j] * Q[i][j] for j in range(N) if X[j] is not None and Q[i][j] != 0]
+        L = terms[0] if terms else None
+        for term in terms[1:]:
+            L = L + term
+        out.append(L)
+    return out
 
 
 class Obstruction(NamedTuple):

@@ -49,8 +49,9 @@ import flint
 import numpy as np
 
 from ..errors import InfeasibleError, SolverFailure
-from .exact import Exact, block, exact, null_space, positive_definite, positive_semidefinite
-from .stability import exact_generator
+from ..sdp import solve
+from .exact import Exact, block, exact, positive_semidefinite
+from .stability import coupled_adjoint, exact_generator
 
 __all__ = ["Unstabilizable", "STABILIZATION_PROOF", "faces", "supports", "stabilization_candidate", "unstabilizable", "verify", "in_coordinates"]
 
@@ -76,10 +77,6 @@ class Unstabilizable(NamedTuple):
     support: tuple
     margin: float
     proof: str
-
-
-def _bases(B) -> list[Exact]:
-    return [null_space(exact(np.asarray(b, dtype=float)).T) for b in B]
 
 
 def _span(M: Exact) -> Exact:
@@ -187,7 +184,7 @@ def faces(A, B, Q, support: tuple[int, ...]) -> Faces:
     return Faces(bases, kernels)
 
 
-def supports(Q, bases: list[Exact]) -> list[tuple[int, ...]]:
+def supports(Q, B) -> list[tuple[int, ...]]:
     """The sets of modes on which a certificate is sought, largest first: all modes, then each mode's reachable set.
 
     A certificate may vanish outside a set ``S`` (``Z_i = 0`` for ``i`` not in ``S``): there
@@ -198,7 +195,7 @@ def supports(Q, bases: list[Exact]) -> list[tuple[int, ...]]:
     """
     Qf = np.asarray(Q, dtype=float)
     N = Qf.shape[0]
-    usable = {i for i in range(N) if bases[i].shape[1] > 0}
+    usable = {i for i in range(N) if _span(exact(np.asarray(B[i], dtype=float))).shape[1] < B[i].shape[0]}  # rank of B_i below n, exactly
     sets = [tuple(range(N))]
     for i in range(N):
         reach, frontier = {i}, [i]
@@ -214,20 +211,6 @@ def supports(Q, bases: list[Exact]) -> list[tuple[int, ...]]:
         S = tuple(i for i in S if i in usable)
         if S and S not in out:
             out.append(S)
-    return out
-
-
-def _adjoint(A, Z, Q) -> list:
-    """``L_i(Z) = A_i^T Z_i + Z_i A_i + sum_j q_ij Z_j`` on numpy, cvxpy or exact matrices (``None``: zero)."""
-    N = len(A)
-    out = []
-    for i in range(N):
-        terms = [] if Z[i] is None else [A[i].T @ Z[i], Z[i] @ A[i]]
-        terms += [Z[j] * Q[i][j] for j in range(N) if Z[j] is not None and Q[i][j] != 0]
-        L = terms[0] if terms else None
-        for term in terms[1:]:
-            L = L + term
-        out.append(L)
     return out
 
 
@@ -265,8 +248,6 @@ def stabilization_candidate(A, B, Q, support: tuple[int, ...] | None = None, fac
     >>> t > 0
     True
     """
-    from ..sdp import solve
-
     N = len(A)
     support = tuple(range(N)) if support is None else tuple(support)
     face = face if face is not None else faces(A, B, Q, support)
@@ -281,7 +262,7 @@ def stabilization_candidate(A, B, Q, support: tuple[int, ...] | None = None, fac
         G[i] = cp.Variable((basis.shape[1], basis.shape[1]), symmetric=True, name=f"G_{i + 1}")
         Z[i] = basis @ G[i] @ basis.T
     t = cp.Variable(name="t")
-    L = _adjoint([np.asarray(a, dtype=float) for a in A], Z, np.asarray(Q, dtype=float).tolist())
+    L = coupled_adjoint([np.asarray(a, dtype=float) for a in A], Z, np.asarray(Q, dtype=float).tolist())
     constraints = [sum(cp.trace(G[i]) for i in live) == 1]
     constraints += [G[i] >> t * np.eye(G[i].shape[0]) for i in live]
     for i in live:
@@ -338,7 +319,7 @@ def verify(A, B, Q, Z) -> bool:
     for z, b in zip(Z, B):
         if z is not None and (not (z @ exact(np.asarray(b, dtype=float))).is_zero() or not positive_semidefinite(z)):
             return False
-    L = _adjoint([exact(np.asarray(a, dtype=float)) for a in A], Z, Qe)
+    L = coupled_adjoint([exact(np.asarray(a, dtype=float)) for a in A], Z, Qe)
     return all(z is None or positive_semidefinite(m) for z, m in zip(Z, L))
 
 
@@ -385,8 +366,7 @@ def unstabilizable(A, B, Q) -> Unstabilizable | None:
     >>> unstabilizable([np.diag([1.0, -1.0])], [np.array([[0.0], [1.0]])], np.zeros((1, 1))).support
     (0,)
     """
-    bases = _bases(B)
-    for support in supports(Q, bases):
+    for support in supports(Q, B):
         face = faces(A, B, Q, support)
         try:
             found = stabilization_candidate(A, B, Q, support, face)
@@ -395,10 +375,7 @@ def unstabilizable(A, B, Q) -> Unstabilizable | None:
         if found is None:
             continue
         G, margin = found
-        Ge = [None if g is None else exact((g + g.T) / 2) for g in G]
-        if not all(g is None or positive_definite(g) for g in Ge):
-            continue
-        Z = [None if g is None else basis @ g @ basis.T for basis, g in zip(face.bases, Ge)]
+        Z = [None if g is None else basis @ exact((g + g.T) / 2) @ basis.T for basis, g in zip(face.bases, G)]
         if verify(A, B, Q, Z):
             return Unstabilizable(Z, tuple(i for i, z in enumerate(Z) if z is not None), margin, STABILIZATION_PROOF)
     return None
