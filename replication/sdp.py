@@ -87,8 +87,8 @@ def multiprecision_available() -> bool:
 
     Opt-in: only when the environment variable :data:`MULTIPRECISION_ENV` is ``1`` and the package
     is installed. By default no result depends on it, so the package's results are the same
-    whether it is installed or not (the Note's brackets need none: a Clarabel candidate centered
-    in double precision, :func:`replication.numerics.candidates.centered_farkas`, proves them).
+    whether it is installed or not (the Note's brackets need none: Clarabel's candidates, checked
+    exactly, prove them; :mod:`replication.numerics.bounded_real` for the levels of given gains).
     """
     return os.environ.get(MULTIPRECISION_ENV) == "1" and MULTIPRECISION in cp.installed_solvers()
 

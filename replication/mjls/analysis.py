@@ -21,7 +21,19 @@ from ..numerics.quotient import stable_unobservable_quotient
 from ..numerics.stability import HURWITZ_PROOF, exact_generator, mean_square_stable
 from . import reduction
 from .bracket import RTOL, BracketError, WideBracketWarning, bracket, level_up, nonnegative, relative_width
-from .provers import coordinates, lifted_prover, lyapunov_frame, prove_lower_by_adjoint, prove_lower_by_sdp, prove_lower_on_quotient, prove_upper_by_lmi, prove_upper_by_newton, skipping_failures, walk
+from .provers import (
+    coordinates,
+    lifted_prover,
+    lyapunov_frame,
+    prove_lower_by_adjoint,
+    prove_lower_by_brl,
+    prove_lower_by_sdp,
+    prove_lower_on_quotient,
+    prove_upper_by_lmi,
+    prove_upper_by_newton,
+    skipping_failures,
+    walk,
+)
 from .scaling import balanced, unscaled_errors, unscaled_level
 from .system import JumpSystem, Mode
 
@@ -318,7 +330,11 @@ def _general_level(system: JumpSystem, K: list, rtol: float, strict: bool, known
                 return cert.LowerProof(float(g), margin, margin, f"the frequency response at {w:.6g} rad/s (ball arithmetic)", FREQUENCY_PROOF, None)
         return None
 
-    by_sdp = skipping_failures(lambda g, coords: prove_lower_by_sdp(raw, family, g, coords, closed, K), below=False)
+    def farkas(g, coords):  # the bounded real lemma's own certificate, then the (Y, W) one where that one came close
+        proof, suggested = prove_lower_by_brl(raw, Q, K, g, coords, closed)
+        return proof if proof is not None or not suggested else prove_lower_by_sdp(raw, family, g, coords, closed, K)
+
+    by_sdp = skipping_failures(farkas, below=False)
     frequency_first = system.N == 1 and system.n > FREQUENCY_FIRST_STATES
 
     def lower(g):

@@ -15,6 +15,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from ..errors import InfeasibleError, SolverFailure
+from ..numerics import bounded_real
 from ..numerics import certificates as cert
 from ..numerics.adjoint import adjoint_farkas
 from ..numerics.candidates import CENTER_MIN_MARGIN, centered_farkas, farkas_candidate, farkas_dual, preconditioner, yw_candidate
@@ -28,6 +29,7 @@ __all__ = [
     "skipping_failures",
     "prove_lower_by_adjoint",
     "prove_lower_by_sdp",
+    "prove_lower_by_brl",
     "prove_upper_by_newton",
     "prove_lower",
     "prove_lower_on_quotient",
@@ -199,6 +201,41 @@ def prove_lower_by_sdp(raw, family, g: float, coords, lmi_modes=None, gains=None
         if Z is not None:
             return cert.lower_proof(raw, family, g, Z, f"dual SDP ({MULTIPRECISION}, multiprecision)", suggested, gains)
     return None
+
+
+BRL_METHOD = "dual SDP of the bounded real lemma (4) (Clarabel)"
+"""The method of a lower proof from :func:`prove_lower_by_brl`."""
+
+
+def prove_lower_by_brl(raw, Q, gains, g: float, coords, closed) -> tuple[cert.LowerProof | None, bool]:
+    """A lower proof at ``g`` for given gains from the Farkas SDP of the bounded real lemma (4) (:mod:`replication.numerics.bounded_real`), trying each coordinate system.
+
+    ``raw`` the system as given, ``closed`` its closed loop under ``gains`` (floats, for the SDP).
+    The SDP is smaller than :func:`prove_lower_by_sdp`'s with the gains fixed: its dual variables
+    have no output and no coupling blocks.
+
+    Returns
+    -------
+    (LowerProof or None, bool)
+        The proof, and whether a candidate suggested that ``g`` is out of reach without passing its
+        exact check (the SDP solved with a positive optimum). Only then does the analysis of given
+        gains try the larger (Y, W) SDP (:func:`prove_lower_by_sdp`). Measured on the corpus: it then
+        gave 2 proofs in 4 tries (seeds 226 and 252); after this SDP had failed in every coordinate
+        system (7 tries, 1.6 s) or found the level in reach (3 tries) it never gave one.
+    """
+    suggested = False
+    for T in coords:
+        try:
+            Z, _ = bounded_real.farkas_candidate(closed, Q, g, T)
+        except (SolverFailure, np.linalg.LinAlgError):
+            continue
+        if Z is None:
+            return None, False  # the SDP's optimum says g is in reach
+        proof = bounded_real.lower_proof(raw, Q, gains, g, Z, BRL_METHOD, T)
+        if proof is not None:
+            return proof, True
+        suggested = True
+    return None, suggested
 
 
 def prove_lower_on_quotient(quotient, family, g: float, solutions=(), near=None) -> cert.LowerProof | None:

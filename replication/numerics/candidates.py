@@ -20,7 +20,22 @@ from ..errors import InfeasibleError, SolverFailure
 from ..sdp import solve
 from .certificates import Family, blocks_of, dual_blocks, exact_modes, lmi_terms, offsets, per_level, reduced, scale_modes, w_free_basis
 
-__all__ = ["preconditioner", "farkas_candidate", "yw_candidate", "centered_farkas", "farkas_dual", "FARKAS_FORMS", "CENTER_MIN_MARGIN", "dual_maps", "DualMaps", "svec", "smat", "svec_pairs"]
+__all__ = [
+    "preconditioner",
+    "farkas_candidate",
+    "yw_candidate",
+    "centered_farkas",
+    "farkas_dual",
+    "FARKAS_FORMS",
+    "CENTER_MIN_MARGIN",
+    "dual_maps",
+    "DualMaps",
+    "farkas_direct",
+    "svec",
+    "smat",
+    "svec_basis",
+    "svec_pairs",
+]
 
 
 def preconditioner(X: Sequence[np.ndarray]) -> np.ndarray:
@@ -165,7 +180,7 @@ def centered_farkas(modes, family: Family, gamma: float, Z: Sequence[np.ndarray]
     Phi, U = [], []
     for Zi in Z:
         _, Ui = np.linalg.eigh((Zi + Zi.T) / 2)
-        E = _svec_basis(Zi.shape[0])
+        E = svec_basis(Zi.shape[0])
         Phi.append(svec(Ui @ E @ Ui.T).T)  # (K_i, K_i): column k is svec(U E_k U^T)
         U.append(Ui)
     K = sum(f.shape[1] for f in Phi)
@@ -177,7 +192,7 @@ def centered_farkas(modes, family: Family, gamma: float, Z: Sequence[np.ndarray]
     Fk = [[] for _ in range(K)]
     col = 0
     for i, Zi in enumerate(Z):  # S_i > 0 in its own coordinates: the eigenbasis is orthonormal, so S_i's coordinates are y
-        Ei = _svec_basis(Zi.shape[0])
+        Ei = svec_basis(Zi.shape[0])
         for k in range(Ei.shape[0]):
             for j, Zj in enumerate(Z):
                 Fk[col + k].append(Ei[k] if j == i else np.zeros((Zj.shape[0],) * 2))
@@ -254,7 +269,7 @@ def smat(v: np.ndarray, d: int) -> np.ndarray:
     return M
 
 
-def _svec_basis(d: int) -> np.ndarray:
+def svec_basis(d: int) -> np.ndarray:
     """``(d(d+1)/2, d, d)``: the symmetric matrices whose :func:`svec` are the unit vectors (orthonormal)."""
     pairs = svec_pairs(d)
     E = np.zeros((len(pairs), d, d))
@@ -299,7 +314,7 @@ def dual_maps(modes, family: Family, gamma: float, T: np.ndarray | None = None) 
     shared = [w for w in sorted(set(family.w or ())) if family.w.count(w) > 1]
     parts = {"MY": [], "MW": [], "c": [], "trace": []}
     for i in range(len(data)):
-        E = _svec_basis(dims[i])
+        E = svec_basis(dims[i])
         K = E.shape[0]
         full = E if bases[i] is None else bases[i] @ E @ bases[i].T
         blocks = []
@@ -316,12 +331,25 @@ def dual_maps(modes, family: Family, gamma: float, T: np.ndarray | None = None) 
     return DualMaps(dims, MY, MW, np.concatenate(parts["c"]), np.concatenate(parts["trace"]), bases)
 
 
+RETRY_ITERATIONS = 50
+"""Most iterations of the second attempt of :data:`CANDIDATE_SETTINGS` (Clarabel's default is 200). Measured: on the stiff
+and similarity families of the validation every candidate of a second attempt that passed its exact check was found in
+12-21 iterations (7 of them: without the second attempt stiff problem 11 is bracketed wider than rtol); on the corpus
+none passed, and the 18 second attempts of more than 50 iterations (82-182) took 2.5 s of its 73 s (seed 274: 1.2 s of
+its 4.8 s), and ended ``AlmostSolved`` or gave candidates that failed. A limit guides the search only: a solve stopped
+by it is a failure, as any status but ``Solved``."""
+
+CANDIDATE_SETTINGS = ({}, {"static_regularization_constant": 1e-7, "max_iter": RETRY_ITERATIONS})
+"""Clarabel's settings tried in turn by the candidate SDPs of this module (each a dict of ``DefaultSettings`` attributes):
+its defaults, then the stronger regularisation of :mod:`replication.sdp`'s fallback, for at most :data:`RETRY_ITERATIONS`."""
+
+
 def _clarabel_solve(P, q, A, b, cones, what: str):
-    """Clarabel on a problem in its own form; the solution, or :class:`SolverFailure` unless its status is ``Solved``."""
+    """Clarabel on a problem in its own form (each of :data:`CANDIDATE_SETTINGS`); the solution, or :class:`SolverFailure` unless its status is ``Solved``."""
     import clarabel
 
     outcomes = []
-    for options in ({}, {"static_regularization_constant": 1e-7}):  # as replication.sdp: the stronger regularisation as the fallback
+    for options in CANDIDATE_SETTINGS:
         settings = clarabel.DefaultSettings()
         settings.verbose = False
         for key, value in options.items():
@@ -420,7 +448,7 @@ def farkas_dual(modes, family: Family, gamma: float, T: np.ndarray | None = None
     if form not in FARKAS_FORMS:
         raise ValueError(f"form: {form!r} is not one of {FARKAS_FORMS}")
     maps = dual_maps(modes, family, gamma, T)
-    return (_farkas_lagrangian if form == "lagrangian" else _farkas_direct)(maps, modes[0][0].shape[0], gamma)
+    return (_farkas_lagrangian if form == "lagrangian" else farkas_direct)(maps, modes[0][0].shape[0], gamma)
 
 
 FARKAS_FORMS = ("lagrangian", "direct")
@@ -473,8 +501,15 @@ def _dual_blocks_of(v: np.ndarray, dims) -> list[np.ndarray]:
     return out
 
 
-def _farkas_direct(maps: DualMaps, n: int, gamma: float) -> tuple[list[np.ndarray] | None, float]:
-    """:func:`farkas_dual` with the Farkas SDP posed as it is (``form="direct"``)."""
+def farkas_direct(maps: DualMaps, n: int, gamma: float) -> tuple[list[np.ndarray] | None, float]:
+    """A Farkas SDP posed as it is (:func:`farkas_dual`'s ``form="direct"``), for any dual maps: the blocks ``Z_i`` (or ``None``) and the optimum ``t``.
+
+    Maximizes ``t`` subject to ``Z_i >= 0`` (their :func:`svec` the variables), ``sum tr Z_i = 1``,
+    ``M_W = 0``, every ``M_Y - t I >= 0`` and ``c - t >= 0``, the maps given by ``maps`` (:class:`DualMaps`: of
+    the (Y, W) LMIs, :func:`dual_maps`, or of the bounded real lemma, :func:`replication.numerics.bounded_real.dual_maps`).
+    ``n`` is the size of each ``M_Y``; ``gamma`` is named in the error. Raises :class:`SolverFailure`
+    unless Clarabel's status is ``Solved``.
+    """
     import clarabel
     from scipy import sparse
 
