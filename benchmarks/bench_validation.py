@@ -311,14 +311,19 @@ def summary(records: list[dict], timeout: float) -> dict:
 
 
 def _commit() -> str | None:
-    """The commit of the working tree that runs the benchmark, ``-dirty`` if it has changes (``None`` outside git)."""
+    """The commit that runs the benchmark, ``-dirty`` if the engine's source (the package, the benchmark scripts, the
+    project file) has uncommitted changes; the tables in ``benchmarks/results`` do not count (``None`` outside git)."""
     import subprocess
 
+    def git(*args: str) -> str:
+        return subprocess.run(["git", *args], capture_output=True, text=True, check=True, cwd=Path(__file__).parent.parent).stdout.strip()
+
     try:
-        cmd = ["git", "describe", "--always", "--dirty", "--abbrev=7"]
-        return subprocess.run(cmd, capture_output=True, text=True, check=True, cwd=Path(__file__).parent).stdout.strip()
+        head = git("rev-parse", "--short=7", "HEAD")
+        dirty = git("status", "--porcelain", "--untracked-files=no", "--", "replication", "pyproject.toml", ":(glob)benchmarks/*.py")
     except (OSError, subprocess.CalledProcessError):
         return None
+    return head + ("-dirty" if dirty else "")
 
 
 def main(argv=None) -> int:
