@@ -9,6 +9,7 @@ finite iff the closed loop is mean-square stable.
 
 from __future__ import annotations
 
+import math
 import warnings
 from typing import NamedTuple
 
@@ -330,9 +331,27 @@ def _general_level(system: JumpSystem, K: list, rtol: float, strict: bool, known
                 return cert.LowerProof(float(g), margin, margin, f"the frequency response at {w:.6g} rad/s (ball arithmetic)", FREQUENCY_PROOF, None)
         return None
 
-    def farkas(g, coords):  # the bounded real lemma's own certificate, then the (Y, W) one where that one came close
-        proof, suggested = prove_lower_by_brl(raw, Q, K, g, coords, closed)
-        return proof if proof is not None or not suggested else prove_lower_by_sdp(raw, family, g, coords, closed, K)
+    unsolved = math.inf  # the lowest level where neither Farkas SDP gave a proof and the smaller could not be solved at all
+
+    def farkas(g, coords):
+        """The bounded real lemma's own Farkas certificate, then the (Y, W) one (unless the first found ``g`` in reach).
+
+        Measured: after the smaller SDP found the level in reach, the (Y, W) one never gave a proof (corpus,
+        3 tries); after it could not be solved in any coordinate system, the (Y, W) one, centered, still proves
+        the lower end of the Note's RC gains under other OpenBLAS kernels. Where neither helped and the smaller
+        could not be solved, neither is tried again within ``rtol`` below that level (a guide only: corpus seed
+        274, a stiff loop near 1.8e4, failed so at every level tried, 0.5 s each).
+        """
+        nonlocal unsolved
+        if g >= unsolved * (1 - rtol):
+            return None
+        proof, outcome = prove_lower_by_brl(raw, Q, K, g, coords, closed)
+        if proof is not None or outcome == "in reach":
+            return proof
+        proof = prove_lower_by_sdp(raw, family, g, coords, closed, K)
+        if proof is None and outcome == "not solved":
+            unsolved = min(unsolved, g)
+        return proof
 
     by_sdp = skipping_failures(farkas, below=False)
     frequency_first = system.N == 1 and system.n > FREQUENCY_FIRST_STATES

@@ -30,6 +30,7 @@ __all__ = [
     "prove_lower_by_adjoint",
     "prove_lower_by_sdp",
     "prove_lower_by_brl",
+    "BRL_OUTCOMES",
     "prove_upper_by_newton",
     "prove_lower",
     "prove_lower_on_quotient",
@@ -171,6 +172,7 @@ def prove_lower_by_adjoint(raw, family, g: float, coords, lmi_modes=None, gains=
 def prove_lower_by_sdp(raw, family, g: float, coords, lmi_modes=None, gains=None, forms=NEAR_FORMS) -> cert.LowerProof | None:
     """The second part of :func:`prove_lower`: the dual SDP's candidates (its forms, centered, multiprecision if asked for), checked exactly."""
     modes = raw if lmi_modes is None else lmi_modes
+    sdp = "dual SDP" if gains is None else "dual SDP in Y_i = X_i^-1"  # given gains: the (Y, W) LMIs with the gains fixed
     suggested = None
     for T in coords:
         beyond = None  # the last candidate that suggests infeasibility beyond the solver's accuracy
@@ -181,7 +183,7 @@ def prove_lower_by_sdp(raw, family, g: float, coords, lmi_modes=None, gains=None
                 continue  # the other form
             if Z is None:
                 break  # the SDP's optimum says g is in reach (the forms share it)
-            proof = cert.lower_proof(raw, family, g, Z, "dual SDP (Clarabel)", T, gains)
+            proof = cert.lower_proof(raw, family, g, Z, f"{sdp} (Clarabel)", T, gains)
             if proof is not None:
                 return proof
             suggested = T if suggested is None else suggested
@@ -190,7 +192,7 @@ def prove_lower_by_sdp(raw, family, g: float, coords, lmi_modes=None, gains=None
             beyond = Z
         centered = None if beyond is None else centered_farkas(modes, family, g, beyond, T)  # the point moved to the center of the dual set
         if centered is not None:
-            proof = cert.lower_proof(raw, family, g, centered, "dual SDP (Clarabel), centered by Newton's method on the barrier", T, gains)
+            proof = cert.lower_proof(raw, family, g, centered, f"{sdp} (Clarabel), centered by Newton's method on the barrier", T, gains)
             if proof is not None:
                 return proof
     if suggested is not None and multiprecision_available() and _dual_size(modes, family) <= MULTIPRECISION_SIZE:
@@ -199,15 +201,20 @@ def prove_lower_by_sdp(raw, family, g: float, coords, lmi_modes=None, gains=None
         except (SolverFailure, np.linalg.LinAlgError):
             return None
         if Z is not None:
-            return cert.lower_proof(raw, family, g, Z, f"dual SDP ({MULTIPRECISION}, multiprecision)", suggested, gains)
+            return cert.lower_proof(raw, family, g, Z, f"{sdp} ({MULTIPRECISION}, multiprecision)", suggested, gains)
     return None
 
 
-BRL_METHOD = "dual SDP of the bounded real lemma (4) (Clarabel)"
+BRL_METHOD = "dual SDP in X_i (Clarabel)"
 """The method of a lower proof from :func:`prove_lower_by_brl`."""
 
 
-def prove_lower_by_brl(raw, Q, gains, g: float, coords, closed) -> tuple[cert.LowerProof | None, bool]:
+BRL_OUTCOMES = ("proven", "in reach", "not solved", "not proven")
+"""What :func:`prove_lower_by_brl` found: a proof; the SDP's optimum not positive (``g`` is in reach, as far as it can
+tell); Clarabel solved it in no coordinate system; or candidates that did not pass the exact check."""
+
+
+def prove_lower_by_brl(raw, Q, gains, g: float, coords, closed) -> tuple[cert.LowerProof | None, str]:
     """A lower proof at ``g`` for given gains from the Farkas SDP of the bounded real lemma (4) (:mod:`replication.numerics.bounded_real`), trying each coordinate system.
 
     ``raw`` the system as given, ``closed`` its closed loop under ``gains`` (floats, for the SDP).
@@ -216,26 +223,23 @@ def prove_lower_by_brl(raw, Q, gains, g: float, coords, closed) -> tuple[cert.Lo
 
     Returns
     -------
-    (LowerProof or None, bool)
-        The proof, and whether a candidate suggested that ``g`` is out of reach without passing its
-        exact check (the SDP solved with a positive optimum). Only then does the analysis of given
-        gains try the larger (Y, W) SDP (:func:`prove_lower_by_sdp`). Measured on the corpus: it then
-        gave 2 proofs in 4 tries (seeds 226 and 252); after this SDP had failed in every coordinate
-        system (7 tries, 1.6 s) or found the level in reach (3 tries) it never gave one.
+    (LowerProof or None, str)
+        The proof, and the outcome (:data:`BRL_OUTCOMES`), which guides what the analysis of given
+        gains tries next (:func:`replication.mjls.analysis.attenuation_level`).
     """
-    suggested = False
+    solved = False
     for T in coords:
         try:
             Z, _ = bounded_real.farkas_candidate(closed, Q, g, T)
         except (SolverFailure, np.linalg.LinAlgError):
             continue
         if Z is None:
-            return None, False  # the SDP's optimum says g is in reach
+            return None, "in reach"  # the SDP's optimum says g is in reach
         proof = bounded_real.lower_proof(raw, Q, gains, g, Z, BRL_METHOD, T)
         if proof is not None:
-            return proof, True
-        suggested = True
-    return None, suggested
+            return proof, "proven"
+        solved = True
+    return None, "not proven" if solved else "not solved"
 
 
 def prove_lower_on_quotient(quotient, family, g: float, solutions=(), near=None) -> cert.LowerProof | None:

@@ -37,13 +37,11 @@ from collections.abc import Sequence
 import numpy as np
 
 from .candidates import DualMaps, farkas_direct, svec_basis
-from .certificates import LowerProof, exact_modes, per_level, scale_modes
+from .certificates import BRL_LOWER_PROOF, LowerProof, exact_modes, per_level, scale_modes
 from .exact import exact, positive_definite, scalar, trace
 from .stability import exact_generator
 
 __all__ = ["BRL_LOWER_PROOF", "dual_maps", "farkas_candidate", "lower_proof"]
-
-BRL_LOWER_PROOF = "Farkas certificate of infeasibility of the bounded real lemma (4) with the gains, checked in exact rational arithmetic"
 
 
 def dual_maps(closed, Q, gamma: float, T: np.ndarray | None = None) -> DualMaps:

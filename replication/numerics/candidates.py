@@ -331,13 +331,13 @@ def dual_maps(modes, family: Family, gamma: float, T: np.ndarray | None = None) 
     return DualMaps(dims, MY, MW, np.concatenate(parts["c"]), np.concatenate(parts["trace"]), bases)
 
 
-RETRY_ITERATIONS = 50
+RETRY_ITERATIONS = 25
 """Most iterations of the second attempt of :data:`CANDIDATE_SETTINGS` (Clarabel's default is 200). Measured: on the stiff
 and similarity families of the validation every candidate of a second attempt that passed its exact check was found in
 12-21 iterations (7 of them: without the second attempt stiff problem 11 is bracketed wider than rtol); on the corpus
-none passed, and the 18 second attempts of more than 50 iterations (82-182) took 2.5 s of its 73 s (seed 274: 1.2 s of
-its 4.8 s), and ended ``AlmostSolved`` or gave candidates that failed. A limit guides the search only: a solve stopped
-by it is a failure, as any status but ``Solved``."""
+none passed, and the 33 second attempts of more than 25 iterations (26-182) took 2.8 s of its 73 s (seed 274: more than
+a second), and ended ``AlmostSolved`` or gave candidates that failed. A limit guides the search only: a solve stopped by it
+is a failure, as any status but ``Solved``."""
 
 CANDIDATE_SETTINGS = ({}, {"static_regularization_constant": 1e-7, "max_iter": RETRY_ITERATIONS})
 """Clarabel's settings tried in turn by the candidate SDPs of this module (each a dict of ``DefaultSettings`` attributes):

@@ -94,6 +94,7 @@ __all__ = [
     "UPPER_PROOF",
     "YW_PROOF",
     "LOWER_PROOF",
+    "BRL_LOWER_PROOF",
     "ZERO_PROOF",
     "zero_level_proof",
 ]
@@ -101,6 +102,9 @@ __all__ = [
 UPPER_PROOF = "bounded real lemma (4): X_i > 0 and (4) < 0 with the gains, checked in exact rational arithmetic"
 YW_PROOF = "(Y, W) synthesis LMIs strictly feasible (Y_i > 0, gains K_i = W_i Y_i^-1), checked in exact rational arithmetic"
 LOWER_PROOF = "Farkas certificate of infeasibility of the (Y, W) synthesis LMIs, checked in exact rational arithmetic"
+BRL_LOWER_PROOF = "Farkas certificate of infeasibility of the bounded real lemma (4) with the gains, checked in exact rational arithmetic"
+"""The kind of every lower proof about given gains: of the lemma in ``X_i`` (:mod:`.bounded_real`) or in ``Y_i = X_i^-1`` (the
+(Y, W) LMIs with the gains fixed, :func:`lower_proof` with an analysis family), which the methods tell apart."""
 ZERO_PROOF = (
     "level 0: the closed loop's output is identically zero (C_i + D_i K_i = 0 in every mode, or G_i = 0 in every mode, and no feedthrough, exactly) "
     "and the loop is mean-square stable (its second-moment generator Hurwitz, exact)"
@@ -358,7 +362,7 @@ class LowerProof(NamedTuple):
         Smallest eigenvalue of the ``M_Y`` over ``tr Z`` (positive), coordinates of the check.
     method : str
     proof : str
-        :data:`LOWER_PROOF`.
+        :data:`LOWER_PROOF`, or :data:`BRL_LOWER_PROOF` for given gains.
     T : (n, n) array or None
         The coordinates ``x = T x_s`` of the check.
     """
@@ -608,7 +612,8 @@ def lower_proof(modes, family: Family, gamma: float, Z: Sequence[np.ndarray], me
     if not all(positive_definite(M) for M in MY):
         return None
     norm = sum(trace(b.Z11) + trace(b.Z22) + trace(b.Z33) + sum((trace(z) for z in b.Zcc), scalar(0)) for b in blocks)
-    return LowerProof(float(gamma), float(c / norm), min(float(np.min(np.linalg.eigvalsh(M.to_float()))) for M in MY) / float(norm), method, LOWER_PROOF, T)
+    kind = BRL_LOWER_PROOF if family.w is None else LOWER_PROOF  # with the gains fixed the LMIs are the lemma (4) in Y_i = X_i^-1
+    return LowerProof(float(gamma), float(c / norm), min(float(np.min(np.linalg.eigvalsh(M.to_float()))) for M in MY) / float(norm), method, kind, T)
 
 
 def flint_rows(rows: list, cols: int) -> flint.fmpq_mat:
