@@ -13,8 +13,9 @@ import pytest
 
 from replication.mjls import JumpSystem, attenuation_level
 from replication.mjls.corpus import generator
-from replication.mjls.provers import coordinates
+from replication.mjls.provers import BRL_OUTCOMES, coordinates, prove_lower_by_brl
 from replication.numerics import bounded_real
+from replication.numerics.certificates import BRL_LOWER_PROOF
 
 RTOL = 1e-3  # the levels tested: a thousandth below the truth (a proof expected) and above it (none allowed)
 
@@ -69,7 +70,7 @@ def test_one_mode_is_proven_just_below_the_slicot_norm_and_never_above(seed, fee
     Q = np.zeros((1, 1))
     coords = coordinates(closed([mode], K))
     below = proven([mode], Q, K, norm * (1 - RTOL), coords)
-    assert below is not None and below.proof == bounded_real.BRL_LOWER_PROOF and below.margin > 0 and below.min_eig > 0
+    assert below is not None and below.proof == BRL_LOWER_PROOF and below.margin > 0 and below.min_eig > 0
     assert proven([mode], Q, K, norm * (1 + RTOL), coords) is None
 
 
@@ -138,3 +139,14 @@ def test_a_level_in_reach_gives_no_candidate():
     lev = attenuation_level(system, K)
     Z, t = bounded_real.farkas_candidate(closed(modes, K), Q, 2 * lev.value)
     assert Z is None and t <= 0
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_every_lower_proof_about_given_gains_is_one_kind(seed):
+    system, modes, Q, K = jump_system(seed, 2 + seed % 2)
+    lev = attenuation_level(system, K)
+    assert lev.lower_proof.proof == BRL_LOWER_PROOF  # whichever form won: check --recompute compares what is proven
+    proof, outcome = prove_lower_by_brl(modes, Q, K, lev.lower * (1 - RTOL), coordinates(system.closed_loop(K)), system.closed_loop(K))
+    assert proof is not None and outcome == "proven" and outcome in BRL_OUTCOMES
+    proof, outcome = prove_lower_by_brl(modes, Q, K, 2 * lev.value, coordinates(system.closed_loop(K)), system.closed_loop(K))
+    assert proof is None and outcome == "in reach"
