@@ -132,6 +132,8 @@ def test_a_forged_or_perturbed_certificate_is_rejected():
     assert bounded_real.lower_proof(modes, Q, K, g, big_w, "test") is None  # c < 0: the disturbance's energy dominates
     assert bounded_real.lower_proof(modes, Q, K, lev.value * (1 + RTOL), Z, "test") is None  # above the certified level
     assert bounded_real.lower_proof(modes, Q, K, g, [np.eye(z.shape[0]) for z in Z], "test") is None  # S_k = A + A^T + ...: not definite
+    with pytest.raises(ValueError, match="Z: 1 blocks for 2 modes"):
+        bounded_real.lower_proof(modes, Q, K, g, Z[:1], "test")
 
 
 def test_a_level_in_reach_gives_no_candidate():

@@ -138,7 +138,14 @@ def lower_proof(modes, Q, gains, gamma: float, Z: Sequence[np.ndarray], method: 
     -------
     LowerProof or None
         ``margin`` is ``c / sum tr Z_i`` and ``min_eig`` the smallest eigenvalue of the ``S_k`` over the same.
+
+    Raises
+    ------
+    ValueError
+        ``Z`` has not one block per mode.
     """
+    if len(Z) != len(modes):
+        raise ValueError(f"Z: {len(Z)} blocks for {len(modes)} modes")
     if not (np.isfinite(gamma) and gamma > 0):
         return None
     data = per_level(exact_modes(modes, T, gains), scalar(gamma))
