@@ -34,6 +34,7 @@ __all__ = [
     "MARGIN_LADDER",
     "solve_with_margins",
     "SOLVERS",
+    "SOLVER_OPTIONS",
     "state_scaling",
     "scale_plant",
     "strictly_negative",
@@ -55,7 +56,7 @@ every result is re-checked in numpy whatever margin produced it)."""
 SOLVERS = ("CLARABEL", "SCS")
 """Solvers tried in order; the first one returning ``optimal`` is used."""
 
-_SOLVER_OPTIONS = {
+SOLVER_OPTIONS = {  # per solver, the option sets tried in turn (also the candidate SDPs of replication.numerics.candidates)
     # tried in order; the stronger static regularisation recovers the (rare) systems on which the
     # default ends `optimal_inaccurate` (measured on random 3-state plants: 3 in 300)
     "CLARABEL": ({}, {"static_regularization_constant": 1e-7}),
@@ -155,7 +156,7 @@ def solve(problem: cp.Problem, what: str, solvers=None) -> str:
         if name not in cp.installed_solvers():
             outcomes.append(f"{name}: not installed")
             continue
-        for options in _SOLVER_OPTIONS.get(name, ({},)):
+        for options in SOLVER_OPTIONS.get(name, ({},)):
             try:
                 with warnings.catch_warnings(), interrupt.deferred():  # a solver must not trap Ctrl-C (SCS does): signals wait for the solve
                     warnings.simplefilter("ignore")

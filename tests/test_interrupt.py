@@ -96,7 +96,7 @@ SCS_SCRIPT = textwrap.dedent(
         import cvxpy as cp
         import numpy as np
         from replication import sdp
-    sdp._SOLVER_OPTIONS["SCS"] = ({"eps_abs": 1e-14, "eps_rel": 1e-14, "max_iters": 8000},)  # a solve of a few seconds
+    sdp.SOLVER_OPTIONS["SCS"] = ({"eps_abs": 1e-14, "eps_rel": 1e-14, "max_iters": 8000},)  # a solve of a few seconds
     n = 40
     X = cp.Variable((n, n), symmetric=True)
     C = np.random.default_rng(0).standard_normal((n, n))

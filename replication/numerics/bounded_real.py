@@ -37,11 +37,22 @@ from collections.abc import Sequence
 import numpy as np
 
 from .candidates import DualMaps, farkas_direct, svec_basis
-from .certificates import BRL_LOWER_PROOF, LowerProof, exact_modes, per_level, scale_modes
+from .certificates import BRL_LOWER_PROOF, LowerProof, exact_modes, per_level, psd_factor, scale_modes
 from .exact import exact, positive_definite, scalar, trace
-from .stability import exact_generator
+from .stability import coupled_adjoint, exact_generator
 
 __all__ = ["BRL_LOWER_PROOF", "dual_maps", "farkas_candidate", "lower_proof"]
+
+
+def _moments(A: list, Z11: list, GZ: list, Qt) -> list:
+    """``S_k = A_k Z_k^xx + Z_k^xx A_k^T + G_k Z_k^wx + (G_k Z_k^wx)^T + sum_i q_ik Z_i^xx``: the coupled Lyapunov operator of
+    :func:`~replication.numerics.stability.coupled_adjoint` with ``A_k^T`` and ``Q^T`` (``Qt``), plus the disturbance terms.
+
+    On numpy stacks (the dual maps) or exact matrices (the check); ``None`` blocks are zero, and ``S_k`` is ``None`` where every
+    term vanishes.
+    """
+    L = coupled_adjoint([a.T for a in A], Z11, Qt)
+    return [s if g is None else s + g + (np.swapaxes(g, -1, -2) if isinstance(g, np.ndarray) else g.T) for s, g in zip(L, GZ)]
 
 
 def dual_maps(closed, Q, gamma: float, T: np.ndarray | None = None) -> DualMaps:
@@ -67,14 +78,14 @@ def dual_maps(closed, Q, gamma: float, T: np.ndarray | None = None) -> DualMaps:
     N, n = len(modes), modes[0][0].shape[0]
     S: list[list] = [[] for _ in range(N)]
     c, tr, dims = [], [], []
-    for i, (A, _, G, C, _, F) in enumerate(modes):
+    A = [m[0] for m in modes]
+    for i, (_, _, G, C, _, F) in enumerate(modes):
         d = n + G.shape[1]
         E = svec_basis(d)
         Z11, Z21, Z22 = E[:, :n, :n], E[:, n:, :n], E[:, n:, n:]
-        GZ = G @ Z21
-        own = A @ Z11 + Z11 @ A.T + GZ + np.swapaxes(GZ, -1, -2)
-        for k in range(N):
-            S[k].append(Qa[i, k] * Z11 + own if k == i else Qa[i, k] * Z11)
+        only = [Z11 if k == i else None for k in range(N)]  # the directions of mode i's block, the others zero
+        for k, Sk in enumerate(_moments(A, only, [G @ Z21 if k == i else None for k in range(N)], Qa.T.tolist())):
+            S[k].append(np.zeros_like(Z11) if Sk is None else Sk)
         P, R, U = C.T @ C, np.zeros((n, G.shape[1])), np.zeros((G.shape[1],) * 2)  # the constant blocks of M_i
         if F is not None:
             R, U = C.T @ F, F.T @ F
@@ -150,26 +161,22 @@ def lower_proof(modes, Q, gains, gamma: float, Z: Sequence[np.ndarray], method: 
         return None
     data = per_level(exact_modes(modes, T, gains), scalar(gamma))
     Qe = exact_generator(np.asarray(Q, dtype=float))
-    n = data[0][0].shape[0]
-    S: list = [0] * len(data)
+    N, n = len(data), data[0][0].shape[0]
+    Z11: list = [None] * N
+    GZ: list = [None] * N
     c = norm = scalar(0)
-    for i, ((A, _, G, C, _, F), Zi) in enumerate(zip(data, Z)):
-        w, U = np.linalg.eigh((np.asarray(Zi) + np.asarray(Zi).T) / 2)
-        keep = w > 0
-        if not np.any(keep):
-            continue
-        V = U[:, keep] * np.sqrt(w[keep])
+    for i, ((_, _, G, C, _, F), Zi) in enumerate(zip(data, Z)):
+        V = psd_factor(Zi)
+        if V is None:
+            continue  # a zero block
         V1, V2 = exact(V[:n]), exact(V[n:])
-        Z11 = V1 @ V1.T
-        GZ = G @ (V2 @ V1.T)
-        S[i] = S[i] + (A @ Z11 + Z11 @ A.T + GZ + GZ.T)
-        for k in range(len(data)):
-            if Qe[i][k] != 0:
-                S[k] = S[k] + Z11 * Qe[i][k]
+        Z11[i] = V1 @ V1.T
+        GZ[i] = G @ (V2 @ V1.T)
         out = C @ V1 if F is None else C @ V1 + F @ V2
         c = c + trace(out.T @ out) - trace(V2.T @ V2)
-        norm = norm + trace(Z11) + trace(V2.T @ V2)
-    if any(isinstance(s, int) for s in S) or not c > 0:
+        norm = norm + trace(Z11[i]) + trace(V2.T @ V2)
+    S = _moments([m[0] for m in data], Z11, GZ, [[Qe[j][i] for j in range(N)] for i in range(N)])
+    if any(s is None for s in S) or not c > 0:
         return None
     if not all(positive_definite(s) for s in S):
         return None

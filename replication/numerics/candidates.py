@@ -17,7 +17,7 @@ import numpy as np
 
 from .. import interrupt
 from ..errors import InfeasibleError, SolverFailure
-from ..sdp import solve
+from ..sdp import SOLVER_OPTIONS, solve
 from .certificates import Family, blocks_of, dual_blocks, exact_modes, lmi_terms, offsets, per_level, reduced, scale_modes, w_free_basis
 
 __all__ = [
@@ -339,9 +339,9 @@ none passed, and the 33 second attempts of more than 25 iterations (26-182) took
 a second), and ended ``AlmostSolved`` or gave candidates that failed. A limit guides the search only: a solve stopped by it
 is a failure, as any status but ``Solved``."""
 
-CANDIDATE_SETTINGS = ({}, {"static_regularization_constant": 1e-7, "max_iter": RETRY_ITERATIONS})
+CANDIDATE_SETTINGS = (*SOLVER_OPTIONS["CLARABEL"][:-1], {**SOLVER_OPTIONS["CLARABEL"][-1], "max_iter": RETRY_ITERATIONS})
 """Clarabel's settings tried in turn by the candidate SDPs of this module (each a dict of ``DefaultSettings`` attributes):
-its defaults, then the stronger regularisation of :mod:`replication.sdp`'s fallback, for at most :data:`RETRY_ITERATIONS`."""
+:mod:`replication.sdp`'s for Clarabel (its defaults, then the stronger regularisation), the last for at most :data:`RETRY_ITERATIONS`."""
 
 
 def _clarabel_solve(P, q, A, b, cones, what: str):

@@ -91,6 +91,7 @@ __all__ = [
     "exact_modes",
     "yw_proof",
     "lower_proof",
+    "psd_factor",
     "UPPER_PROOF",
     "YW_PROOF",
     "LOWER_PROOF",
@@ -587,11 +588,10 @@ def lower_proof(modes, family: Family, gamma: float, Z: Sequence[np.ndarray], me
     data = exact_modes(modes, T, gains if family.w is None else None)
     V = []
     for i, Zi in enumerate(Z):
-        w, U = np.linalg.eigh((Zi + Zi.T) / 2)
-        keep = w > 0
-        if not np.any(keep):
+        factor = psd_factor(Zi)
+        if factor is None:
             return None
-        Vi = exact(U[:, keep] * np.sqrt(w[keep]))
+        Vi = exact(factor)
         if reduced(family, i):
             Vi = w_free_basis(data[i], len(family.couplings[i])) @ Vi  # Z_i = N Z~ N^T: M_W = 0 exactly
         G, C = modes[i][2], modes[i][3]
@@ -614,6 +614,22 @@ def lower_proof(modes, family: Family, gamma: float, Z: Sequence[np.ndarray], me
     norm = sum(trace(b.Z11) + trace(b.Z22) + trace(b.Z33) + sum((trace(z) for z in b.Zcc), scalar(0)) for b in blocks)
     kind = BRL_LOWER_PROOF if family.w is None else LOWER_PROOF  # with the gains fixed the LMIs are the lemma (4) in Y_i = X_i^-1
     return LowerProof(float(gamma), float(c / norm), min(float(np.min(np.linalg.eigvalsh(M.to_float()))) for M in MY) / float(norm), method, kind, T)
+
+
+def psd_factor(Z: np.ndarray) -> np.ndarray | None:
+    """``V`` with ``V V^T`` the positive part of the symmetrized candidate ``Z`` (its positive eigenvalues), or ``None`` if it has none.
+
+    Taken exactly, ``V V^T >= 0`` holds by construction: how every Farkas candidate enters its exact check.
+
+    Example
+    -------
+    >>> psd_factor(np.diag([4.0, -1.0])).round(6).tolist(), psd_factor(-np.eye(2))
+    ([[2.0], [0.0]], None)
+    """
+    Z = np.asarray(Z, dtype=float)
+    w, U = np.linalg.eigh((Z + Z.T) / 2)
+    keep = w > 0
+    return U[:, keep] * np.sqrt(w[keep]) if np.any(keep) else None
 
 
 def flint_rows(rows: list, cols: int) -> flint.fmpq_mat:
